@@ -1,0 +1,21 @@
+#pragma once
+// Counts global heap allocations so a test can prove a code path allocates nothing.
+// The counting operator new lives in alloc_counter.cpp and is linked into every test.
+#include <cstddef>
+
+namespace so3nmpc::testing {
+
+/// Number of calls to global operator new since the process started.
+std::size_t allocationCount();
+
+/// Counts allocations between construction and `count()`.
+class AllocationGuard {
+ public:
+  AllocationGuard() : start_(allocationCount()) {}
+  std::size_t count() const { return allocationCount() - start_; }
+
+ private:
+  std::size_t start_;
+};
+
+}  // namespace so3nmpc::testing
