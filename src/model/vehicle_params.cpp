@@ -1,6 +1,7 @@
 #include "so3nmpc/model/vehicle_params.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <cmath>
 #include <sstream>
 
@@ -42,6 +43,30 @@ VehicleParams fireflyParams() {
 namespace {
 bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
 bool finiteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
+
+// Rank of the thrust/moment map [1; y_i; x_i; spin_i k_m] (Vehicle's allocation up to row
+// signs, which do not change the rank). Rows are scaled to unit max first so the small yaw row
+// (k_m ~ 0.02 m) is not mistaken for round-off.
+int allocationRank(const VehicleParams& p) {
+  const int n = p.rotorCount();
+  Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxRotors> A(4, n);
+  for (int i = 0; i < n; ++i) {
+    const RotorParams& r = p.rotors[static_cast<std::size_t>(i)];
+    A(0, i) = 1.0;
+    A(1, i) = r.position_B.y();
+    A(2, i) = r.position_B.x();
+    A(3, i) = static_cast<double>(static_cast<int>(r.spin)) * p.moment_constant_m;
+  }
+  for (int k = 0; k < 4; ++k) {
+    const double m = A.row(k).cwiseAbs().maxCoeff();
+    if (m > 0.0) A.row(k) /= m;
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, kMaxRotors>> svd(A);
+  const auto& sv = svd.singularValues();
+  int rank = 0;
+  for (Eigen::Index k = 0; k < sv.size(); ++k) rank += sv(k) > 1e-9 * sv(0) ? 1 : 0;
+  return rank;
+}
 }  // namespace
 
 std::string validate(const VehicleParams& p) {
@@ -105,6 +130,12 @@ std::string validate(const VehicleParams& p) {
   }
   if (!finiteNonNegative(p.rotor_drag_coefficient)) {
     e << "rotor_drag_coefficient must be >= 0, got " << p.rotor_drag_coefficient;
+    return e.str();
+  }
+  if (const int r = allocationRank(p); r < 4) {
+    e << "rotors: the allocation matrix [T; M] has rank " << r
+      << " < 4: these rotor positions and spins (with moment_constant_m = "
+      << p.moment_constant_m << ") cannot command thrust, roll, pitch and yaw independently";
     return e.str();
   }
   if (n * p.f_max_N < p.mass_kg * kGravity) {

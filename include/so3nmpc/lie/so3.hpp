@@ -57,9 +57,11 @@ inline Vec3 log(const Mat3& R) {
     // t / sin t = 1 + t^2/6 + 7 t^4/360
     return w * (1.0 + t * t / 6.0 + 7.0 * t * t * t * t / 360.0);
   }
-  if (t < M_PI - 1e-4) return w * (t / s);
-  // Near pi: R + I = 2 cos^2(t/2) I + 2 sin^2(t/2) a a^T ... use the symmetric part
-  // B = (R + R^T)/2 - cos t I = (1 - cos t) a a^T; take the best-conditioned column.
+  // Below pi/2 the skew part w = sin(t) a carries the axis to full precision. Beyond, its
+  // relative error grows like eps / sin(t) (1e-12 at pi - 1e-4), so the axis is read from the
+  // symmetric part B = (R + R^T)/2 - cos(t) I = (1 - cos t) a a^T, whose best column is
+  // accurate to a few eps for every t >= pi/2; w then only supplies the sign.
+  if (c >= 0.0) return w * (t / s);
   const Mat3 B = 0.5 * (R + R.transpose()) - c * Mat3::Identity();
   int k = 0;
   B.diagonal().maxCoeff(&k);
@@ -83,7 +85,10 @@ inline Mat3 rightJacobian(const Vec3& phi) {
     c = 1.0 / 6.0 - t2 / 120.0;
   } else {
     const double t = std::sqrt(t2);
-    b = (1.0 - std::cos(t)) / t2;
+    // 1 - cos t = 2 sin^2(t/2) without cancellation: b multiplies K (size t) here, so the
+    // naive form's relative error eps/t^2 would cost eps/t absolute (2e-12 at t = 1e-4).
+    const double h = std::sin(0.5 * t) / t;
+    b = 2.0 * h * h;
     c = (t - std::sin(t)) / (t2 * t);
   }
   const Mat3 K = hat(phi);
@@ -149,7 +154,8 @@ inline Mat3 rateErrorJacobian(const Mat3& R, const Mat3& R_d, const Vec3& omega_
 ///
 /// b3d = T_d/|T_d|; b2d = b3d x b1c / |.| with b1c = [cos psi, sin psi, 0]; b1d = b2d x b3d.
 /// Degenerate cases, chosen so the result is always a rotation and continuous where it can be:
-///  - |T_d| < min_thrust: b3d = e3 (level; a free-fall command carries no attitude information);
+///  - |T_d| < min_thrust or |T_d| not finite: b3d = e3 (level; a free-fall command carries no
+///    attitude information). A non-finite psi_d is not caught: check inputs before calling;
 ///  - b3d nearly parallel to b1c (|b3d x b1c| < 1e-6): b1c is replaced by
 ///    b2c = [-sin psi, cos psi, 0] and b1d = b2c x b3d / |.|, b2d = b3d x b1d, which keeps the
 ///    heading's side axis instead.

@@ -1,0 +1,19 @@
+#pragma once
+// Per-node parameters of the attitude OCP: what the vehicle is asked to do at one node of the
+// horizon, and which thrusts it may use there. Fixed-size: copying one never allocates.
+#include "so3nmpc/core/types.hpp"
+
+namespace so3nmpc::ocp {
+
+struct NodeParams {
+  Mat3 R_d = Mat3::Identity();  ///< desired attitude R_WD
+  Vec3 omega_d = Vec3::Zero();  ///< desired body rate, in the desired frame D [rad/s]
+  double thrust_N = 0.0;        ///< desired collective thrust |T_d| [N]
+  RotorVec u_ss;                ///< the thrusts f - U_ss is measured from [N]
+  RotorVec f_min;               ///< per-rotor lower bound [N]
+  RotorVec f_max;               ///< per-rotor upper bound [N] (0 for a failed rotor)
+  /// Heading not tracked: the weight on the body-z component of e_R is dropped.
+  bool free_heading = false;
+};
+
+}  // namespace so3nmpc::ocp

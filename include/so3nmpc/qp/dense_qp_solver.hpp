@@ -1,0 +1,182 @@
+#pragma once
+// Dense QP solver: Goldfarb–Idnani dual active set, with a proximal-point outer loop for
+// singular Hessians.
+//
+// Why this algorithm. The NMPC hands over small (≈50–150 variables, ≈100–200 constraints),
+// strictly convex, condensed QPs whose active set changes little from one control step to the
+// next. A dual active-set method fits that case best:
+//  * it starts from the unconstrained minimiser, so it needs no feasible initial point (no
+//    phase 1) and every iterate is dual feasible;
+//  * each iteration is O(n²): the factor J = L⁻ᵀQ, R of the active set is updated by Givens
+//    rotations, the Cholesky factor of H is computed once (and reused when H is unchanged, as in
+//    the RTI feedback phase);
+//  * the objective strictly increases from one active set to the next, so the method cannot
+//    cycle, even at degenerate vertices or with dependent constraints (these give dual-only
+//    "partial" steps that drop a constraint, never a repeated set);
+//  * infeasibility is detected exactly where it appears: a violated constraint whose normal is a
+//    non-positive combination of the active normals is a Farkas certificate;
+//  * warm start is natural: the previous active set is re-factorised, its equality-constrained
+//    solution computed, constraints with negative multipliers are dropped, and the dual
+//    iteration continues from that dual-feasible point; an unchanged active set costs no
+//    iteration at all.
+// Goldfarb–Idnani needs H ≻ 0. When the Cholesky factorisation of H shows it singular or too
+// ill-conditioned, the solver runs the proximal-point method
+//     x_{k+1} = argmin ½xᵀHx + gᵀx + ρ/2 ‖x − x_k‖²   (same constraints),
+// each subproblem strictly convex and warm-started from the previous one's active set (usually
+// unchanged, so an outer step costs O(n²)). It converges to a solution of the PSD problem (for
+// LP-like directions in finitely many steps); the stationarity residual of x_{k+1} for the
+// original problem is exactly ρ‖x_{k+1} − x_k‖, which is the stopping test.
+//
+// Multiplier sign convention (also used by kkt()):
+//     H x + g + yBounds + Aᵀ yConstraints = 0,
+// y_i ≥ 0 when the upper side of constraint i is active, y_i ≤ 0 when the lower side is active,
+// y_i = 0 when it is inactive (equalities: either sign).
+#include <Eigen/Core>
+#include <array>
+
+#include "so3nmpc/qp/dense_qp.hpp"
+#include "so3nmpc/qp/detail/active_set_factor.hpp"
+
+namespace so3nmpc::qp {
+
+/// Solver options. Tolerances are dimensionless unless stated.
+struct DenseQpSettings {
+  /// Budget of active-set changes (each added or dropped constraint) per solve, summed over all
+  /// proximal iterations.
+  int max_iterations = 1000;
+  /// Budget of proximal-point outer iterations per solve (only used when H is singular).
+  int max_prox_iterations = 5000;
+  /// A constraint counts as violated when it is off by more than this times max(1, |bound|).
+  double primal_tolerance = 1e-9;
+  /// A warm-start multiplier below −dual_tolerance marks its constraint for dropping.
+  double dual_tolerance = 1e-10;
+  /// A new normal is linearly dependent on the active ones when the part of its image outside
+  /// the active span is below this fraction of the whole (‖d₂‖ ≤ tol·‖d‖).
+  double dependency_tolerance = 1e-10;
+  /// H is used as is (no proximal loop) when every Cholesky pivot of H is at least this times its
+  /// largest diagonal entry; otherwise it is treated as singular.
+  double positive_definite_tolerance = 1e-10;
+  /// Proximal weight ρ relative to the largest diagonal entry of H (relative to max(1, ‖g‖∞)
+  /// when H = 0). Small ρ: fewer outer iterations, worse conditioned subproblems.
+  double prox_regularization = 1e-6;
+  /// The proximal loop stops when ρ‖x_{k+1} − x_k‖∞ ≤ tol · max(1, ‖g‖∞).
+  double stationarity_tolerance = 1e-10;
+  /// H is rejected as asymmetric when |H_ij − H_ji| > tol · max(1, max|H|).
+  double symmetry_tolerance = 1e-9;
+};
+
+/// Dense convex QP solver (see the top of this header). Construct once per problem size; solve()
+/// never allocates. Not thread-safe: one instance per thread.
+class DenseQpSolver {
+ public:
+  /// Allocates every workspace. Throws std::invalid_argument (naming the field) for nv < 1,
+  /// nc < 0 or a non-positive/non-finite setting.
+  DenseQpSolver(int nv, int nc, DenseQpSettings s = {});
+
+  /// Solves qp, warm-started from the active set of the last solve that ended kSolved or
+  /// kIterationLimit (constraints whose side has become infinite are skipped). Never allocates.
+  QpStatus solve(const DenseQp& qp) { return solve(qp, false); }
+
+  /// As solve(qp); with hessian_unchanged = true the Cholesky factor of the previous solve is
+  /// reused and H is not read (the RTI feedback phase, where H was fixed in the preparation
+  /// phase). Falls back to factorising if there is no valid factor yet.
+  QpStatus solve(const DenseQp& qp, bool hessian_unchanged);
+
+  /// Forgets the active set and the proximal centre: the next solve is a cold start.
+  void resetWarmStart();
+
+  /// Primal solution of the last solve (kIterationLimit/kInfeasible: the last dual iterate;
+  /// kInvalidInput leaves it as it was).
+  const Eigen::VectorXd& x() const { return x_; }
+  /// Bound multipliers (nv), sign convention at the top of this header.
+  const Eigen::VectorXd& yBounds() const { return y_bounds_; }
+  /// Row multipliers (nc), sign convention at the top of this header.
+  const Eigen::VectorXd& yConstraints() const { return y_constraints_; }
+  /// ½xᵀHx + gᵀx at x().
+  double objective() const { return objective_; }
+  /// Active-set changes (constraints added plus dropped) in the last solve.
+  int iterations() const { return iterations_; }
+  /// Proximal-point outer iterations in the last solve (1 when H was positive definite).
+  int proxIterations() const { return prox_iterations_; }
+  /// The proximal weight ρ of the current Hessian factor (0: H used as is).
+  double regularization() const { return rho_; }
+  /// Number of constraints in the final active set.
+  int activeSetSize() const { return factor_.size(); }
+  QpStatus status() const { return status_; }
+  /// Human-readable detail of the last status (which field was invalid, which constraint was
+  /// found infeasible). Never allocates.
+  const char* message() const { return message_.data(); }
+
+  /// KKT residuals of the returned point for qp (all infinity norms).
+  struct Kkt {
+    double stationarity;     ///< ‖Hx + g + yBounds + Aᵀ yConstraints‖∞
+    double primal;           ///< largest bound or row violation
+    double complementarity;  ///< max |y_i|·(distance to the side y_i's sign selects); |y_i| if that side is infinite
+  };
+  /// Residuals of (x(), yBounds(), yConstraints()) for qp. Never allocates.
+  Kkt kkt(const DenseQp& qp) const;
+
+ private:
+  enum class Side : int { kNone = 0, kLower = 1, kUpper = 2, kEquality = 3 };
+
+  bool validate(const DenseQp& qp, bool check_hessian);
+  /// Cholesky of H + ρI into L_, and J0_ = L⁻ᵀ. False (message_ set) if H is not PSD.
+  bool factorise(const DenseQp& qp);
+  bool choleskyInPlace(double rho, double min_pivot);
+  void prepareConstraints(const DenseQp& qp);
+  /// Builds the factor from the equalities and the stored warm-start set.
+  void initialiseActiveSet(const DenseQp& qp);
+  /// One strictly convex subproblem with linear term lin_, from the current active set.
+  QpStatus solveSubproblem(const DenseQp& qp);
+  QpStatus dualIterations(const DenseQp& qp);
+  /// x_, u_ from the current active set; then drop negative inequality multipliers.
+  void equalitySolutionAndDrop(const DenseQp& qp);
+  /// Most violated inactive constraint (index, side); false if none.
+  bool mostViolated(const DenseQp& qp, int& index, Side& side);
+  void normalImage(int index, Side side, Eigen::VectorXd& d) const;
+  double slack(const DenseQp& qp, int index, Side side) const;
+  double rhs(const DenseQp& qp, int index, Side side) const;
+  void dropActive(int pos, Eigen::VectorXd* d);
+  void finish(const DenseQp& qp, QpStatus s);
+
+  int nv_;
+  int nc_;
+  DenseQpSettings settings_;
+
+  // Hessian factor: L_ L_ᵀ = H + ρI, J0_ = L_⁻ᵀ.
+  Eigen::MatrixXd L_;
+  Eigen::MatrixXd J0_;
+  double rho_ = 0.0;
+  bool factor_valid_ = false;
+
+  detail::ActiveSetFactor factor_;
+  Eigen::VectorXi active_index_;  // constraint index at each active position (bounds first: < nv)
+  Eigen::VectorXi active_side_;   // Side at each active position
+  Eigen::VectorXd active_rhs_;    // b_j of n_jᵀx ≥ b_j
+  Eigen::VectorXd u_;             // multipliers u_j ≥ 0 (equalities: free) of n_jᵀx ≥ b_j
+  Eigen::VectorXi state_;         // Side per constraint (nv + nc)
+
+  Eigen::VectorXi warm_index_;
+  Eigen::VectorXi warm_side_;
+  int warm_count_ = 0;
+  bool have_prox_centre_ = false;
+
+  // Per-solve data and work vectors.
+  Eigen::MatrixXd At_;        // Aᵀ: rows of A as contiguous columns
+  Eigen::VectorXd row_norm_;  // ‖A_i‖
+  Eigen::VectorXd Ax_;
+  Eigen::VectorXd lin_;       // linear term of the current subproblem
+  Eigen::VectorXd x_prox_;
+  Eigen::VectorXd d_, z_, r_, work_;
+
+  Eigen::VectorXd x_;
+  Eigen::VectorXd y_bounds_;
+  Eigen::VectorXd y_constraints_;
+  double objective_ = 0.0;
+  int iterations_ = 0;
+  int prox_iterations_ = 0;
+  QpStatus status_ = QpStatus::kInvalidInput;
+  std::array<char, 160> message_{};
+};
+
+}  // namespace so3nmpc::qp

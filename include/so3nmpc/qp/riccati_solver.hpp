@@ -1,0 +1,53 @@
+#pragma once
+// OcpQp solver: a primal-dual interior-point method (Mehrotra predictor-corrector) whose Newton
+// systems are solved by a Riccati recursion over the stages, O(N (nx^3 + nx^2 nu)) per iteration,
+// in the style of HPIPM. Soft rows carry one slack per finite side (lower/upper), kept inside
+// the barrier and eliminated stage-wise before the recursion, so the recursion only sees a
+// modified stage Hessian. Everything depends on x0, so prepare() only records the data and all
+// work happens in solve(). Warm start (copying the last primal-dual point, pushed off the
+// boundary) is available but weak: interior-point iterates must re-centre, so it saves little.
+#include <Eigen/Core>
+#include <memory>
+
+#include "so3nmpc/qp/ocp_qp_solver.hpp"
+
+namespace so3nmpc::qp {
+
+/// Tuning of RiccatiSolver. Defaults suit NMPC problems scaled to O(1)..O(1e3).
+struct RiccatiSettings {
+  int max_iterations = 50;            ///< interior-point iterations before kIterationLimit
+  double tol_stationarity = 1e-8;     ///< |grad of Lagrangian|_inf at convergence
+  double tol_feasibility = 1e-9;      ///< |dynamics and inequality residuals|_inf
+  double tol_complementarity = 1e-9;  ///< average complementarity mu
+  double init_slack = 1.0;            ///< cold start: inequality slacks are at least this
+  double init_mu = 1.0;               ///< cold start: multipliers are init_mu / slack
+  double step_fraction = 0.995;       ///< fraction of the step to the boundary taken
+  bool warm_start = false;            ///< start from the previous solution (see header comment)
+  double warm_start_floor = 1e-3;     ///< warm start: slacks and multipliers raised to this
+  double slack_tolerance = 1e-6;      ///< a soft row counts as relaxed above this violation
+};
+
+/// Riccati-based interior-point OcpQp solver. Allocates only in the constructor.
+class RiccatiSolver final : public OcpQpSolver {
+ public:
+  /// Throws std::invalid_argument for unusable dims or settings.
+  explicit RiccatiSolver(const OcpQpDims& dims, const RiccatiSettings& settings = {});
+  ~RiccatiSolver() override;
+  RiccatiSolver(const RiccatiSolver&) = delete;
+  RiccatiSolver& operator=(const RiccatiSolver&) = delete;
+
+  void prepare(const OcpQp& qp) override;
+  QpStatus solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQpSolution* sol) override;
+  void resetWarmStart() override;
+  const char* name() const override { return "riccati"; }
+
+  const RiccatiSettings& settings() const { return settings_; }
+
+ private:
+  struct Workspace;
+  OcpQpDims dims_;
+  RiccatiSettings settings_;
+  std::unique_ptr<Workspace> ws_;
+};
+
+}  // namespace so3nmpc::qp

@@ -1,0 +1,230 @@
+#include "so3nmpc/qp/riccati_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "ocp_qp_common.hpp"
+#include "riccati_workspace.hpp"
+
+namespace so3nmpc::qp {
+
+struct RiccatiSolver::Workspace {
+  explicit Workspace(const OcpQpDims& dims) : newton(dims), finish(dims) {}
+  detail::RiccatiNewton newton;
+  detail::FinishWork finish;
+  const OcpQp* qp = nullptr;
+  detail::DataCheck data = detail::DataCheck::kInvalid;
+  bool has_previous = false;  ///< the iterate holds a solution usable as warm start
+};
+
+namespace {
+
+void checkSettings(const RiccatiSettings& s) {
+  auto fail = [](const char* field, double v) {
+    throw std::invalid_argument(std::string("RiccatiSettings.") + field + " is invalid: " +
+                                std::to_string(v));
+  };
+  if (s.max_iterations < 1) fail("max_iterations", s.max_iterations);
+  if (!(s.tol_stationarity > 0.0)) fail("tol_stationarity", s.tol_stationarity);
+  if (!(s.tol_feasibility > 0.0)) fail("tol_feasibility", s.tol_feasibility);
+  if (!(s.tol_complementarity > 0.0)) fail("tol_complementarity", s.tol_complementarity);
+  if (!(s.init_slack > 0.0)) fail("init_slack", s.init_slack);
+  if (!(s.init_mu > 0.0)) fail("init_mu", s.init_mu);
+  if (!(s.step_fraction > 0.0 && s.step_fraction < 1.0)) fail("step_fraction", s.step_fraction);
+  if (!(s.warm_start_floor > 0.0)) fail("warm_start_floor", s.warm_start_floor);
+  if (!(s.slack_tolerance >= 0.0)) fail("slack_tolerance", s.slack_tolerance);
+}
+
+/// Which inequalities exist for this data: finite bounds, slacks only on soft rows.
+void setMasks(const OcpQp& qp, detail::RiccatiNewton* nt) {
+  for (int k = 0; k <= qp.dims.N; ++k) {
+    detail::RiccatiStage& s = nt->stages[k];
+    for (int i = 0; i < s.nu; ++i) {
+      s.mask(i) = std::isfinite(qp.lbu[k](i)) ? 1.0 : 0.0;
+      s.mask(s.oUb() + i) = std::isfinite(qp.ubu[k](i)) ? 1.0 : 0.0;
+    }
+    for (int j = 0; j < s.ng; ++j) {
+      const bool soft = isSoftRow(qp.l1[k](j));
+      const bool lo = std::isfinite(qp.lg[k](j)), hi = std::isfinite(qp.ug[k](j));
+      s.soft(j) = soft ? 1.0 : 0.0;
+      s.mask(s.oL() + j) = lo ? 1.0 : 0.0;
+      s.mask(s.oU() + j) = hi ? 1.0 : 0.0;
+      s.mask(s.oSl() + j) = lo && soft ? 1.0 : 0.0;
+      s.mask(s.oSu() + j) = hi && soft ? 1.0 : 0.0;
+    }
+  }
+}
+
+/// Starting point: primal from the previous solution (warm) or from mid-bound inputs (cold),
+/// states simulated from x0 so the dynamics hold, slacks and multipliers off the boundary.
+void initialise(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0, bool warm,
+                const RiccatiSettings& set, detail::RiccatiNewton* nt) {
+  const int N = qp.dims.N;
+  const double floor = warm ? set.warm_start_floor : set.init_slack;
+  for (int k = 0; k <= N; ++k) {
+    detail::RiccatiStage& s = nt->stages[k];
+    if (!warm) {
+      for (int i = 0; i < s.nu; ++i) {
+        const double lo = qp.lbu[k](i), hi = qp.ubu[k](i);
+        s.u(i) = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : std::clamp(0.0, lo, hi);
+      }
+      if (s.nu > 0) s.pi.setZero();
+    }
+    if (k == 0) {
+      s.x = x0;
+    } else {
+      const detail::RiccatiStage& prev = nt->stages[k - 1];
+      s.x = qp.b[k - 1];
+      s.x.noalias() += qp.A[k - 1] * prev.x;
+      s.x.noalias() += qp.B[k - 1] * prev.u;
+    }
+    s.g.noalias() = qp.C[k] * s.x;
+    if (s.nu > 0) s.g.noalias() += qp.D[k] * s.u;
+    // Slack variables of soft rows first: the row inequalities depend on them.
+    for (int j = 0; j < s.ng; ++j) {
+      for (int i : {s.oSl() + j, s.oSu() + j}) {
+        s.t(i) = s.mask(i) > 0.0 ? (warm ? std::max(s.t(i), floor) : floor) : 1.0;
+      }
+    }
+    for (int i = 0; i < s.oSl(); ++i) {
+      if (s.mask(i) <= 0.0) continue;
+      double c;
+      if (i < s.oUb()) {
+        c = s.u(i) - qp.lbu[k](i);
+      } else if (i < s.oL()) {
+        c = qp.ubu[k](i - s.oUb()) - s.u(i - s.oUb());
+      } else if (i < s.oU()) {
+        const int j = i - s.oL();
+        c = s.g(j) - qp.lg[k](j) + (s.mask(s.oSl() + j) > 0.0 ? s.t(s.oSl() + j) : 0.0);
+      } else {
+        const int j = i - s.oU();
+        c = qp.ug[k](j) - s.g(j) + (s.mask(s.oSu() + j) > 0.0 ? s.t(s.oSu() + j) : 0.0);
+      }
+      s.t(i) = std::max(c, floor);
+    }
+    for (int i = 0; i < s.m; ++i) {
+      if (s.mask(i) <= 0.0) {
+        s.t(i) = 1.0;
+        s.lam(i) = 0.0;
+      } else {
+        s.lam(i) = warm ? std::max(s.lam(i), floor) : set.init_mu / s.t(i);
+      }
+    }
+  }
+}
+
+void takeStep(double alpha, detail::RiccatiNewton* nt) {
+  for (detail::RiccatiStage& s : nt->stages) {
+    s.u += alpha * s.du;
+    s.x += alpha * s.dx;  // dx_0 = 0 keeps x_0 = x0
+    s.pi += alpha * s.dpi;
+    s.t += alpha * s.dt;
+    s.lam += alpha * s.dlam;
+  }
+}
+
+}  // namespace
+
+RiccatiSolver::RiccatiSolver(const OcpQpDims& dims, const RiccatiSettings& settings)
+    : dims_(dims), settings_(settings) {
+  dims_.validate();
+  checkSettings(settings_);
+  ws_ = std::make_unique<Workspace>(dims_);
+}
+
+RiccatiSolver::~RiccatiSolver() = default;
+
+void RiccatiSolver::prepare(const OcpQp& qp) {
+  detail::checkLayout(qp, dims_);
+  ws_->qp = &qp;
+  ws_->data = detail::checkData(qp);
+}
+
+void RiccatiSolver::resetWarmStart() { ws_->has_previous = false; }
+
+QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQpSolution* sol) {
+  Workspace& ws = *ws_;
+  if (sol == nullptr || !detail::hasLayout(*sol, dims_)) return QpStatus::kInvalidInput;
+  sol->iterations = 0;
+  if (ws.qp == nullptr || x0.size() != dims_.nx || !x0.allFinite() ||
+      ws.data == detail::DataCheck::kInvalid) {
+    return sol->status = QpStatus::kInvalidInput;
+  }
+  if (ws.data == detail::DataCheck::kInfeasible) return sol->status = QpStatus::kInfeasible;
+  const OcpQp& qp = *ws.qp;
+  detail::RiccatiNewton& nt = ws.newton;
+
+  setMasks(qp, &nt);
+  initialise(qp, x0, settings_.warm_start && ws.has_previous, settings_, &nt);
+
+  QpStatus status = QpStatus::kIterationLimit;
+  int it = 0;
+  for (;; ++it) {
+    double res_stat = 0.0, res_feas = 0.0, mu = 0.0;
+    int n_active = 0;
+    nt.evaluate(qp, &res_stat, &res_feas, &mu, &n_active);
+    if (!std::isfinite(res_stat + res_feas + mu)) {
+      // Numerical breakdown: hand back the (finite, bound-respecting) cold starting point.
+      initialise(qp, x0, false, settings_, &nt);
+      break;
+    }
+    if (res_stat <= settings_.tol_stationarity && res_feas <= settings_.tol_feasibility &&
+        mu <= settings_.tol_complementarity) {
+      status = QpStatus::kSolved;
+      break;
+    }
+    if (it == settings_.max_iterations) break;
+    if (!nt.factorize(qp)) {
+      status = QpStatus::kInvalidInput;  // R_k + B'P B not positive definite: R is not PD
+      break;
+    }
+
+    // Predictor: pure Newton (affine-scaling) direction.
+    for (detail::RiccatiStage& s : nt.stages) s.rc = s.t.cwiseProduct(s.lam);
+    nt.solve(qp);
+    const double alpha_aff = nt.maxStep();
+    double mu_aff = 0.0;
+    for (detail::RiccatiStage& s : nt.stages) {
+      mu_aff += (s.t + alpha_aff * s.dt).cwiseProduct(s.lam + alpha_aff * s.dlam).dot(s.mask);
+      s.dt_aff = s.dt;
+      s.dlam_aff = s.dlam;
+    }
+    mu_aff = n_active > 0 ? mu_aff / n_active : 0.0;
+
+    // Corrector: centring by Mehrotra's heuristic plus the second-order term.
+    const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
+    const double target = ratio * ratio * ratio * mu;
+    for (detail::RiccatiStage& s : nt.stages) {
+      s.rc = (s.t.cwiseProduct(s.lam) + s.dt_aff.cwiseProduct(s.dlam_aff)).array() - target;
+      s.rc = s.rc.cwiseProduct(s.mask);
+    }
+    nt.solve(qp);
+    const double alpha = std::min(1.0, settings_.step_fraction * nt.maxStep());
+    takeStep(alpha, &nt);
+  }
+
+  sol->iterations = it;
+  sol->status = status;
+  if (status == QpStatus::kInvalidInput) {
+    ws.has_previous = false;
+    return status;
+  }
+  for (int k = 0; k <= dims_.N; ++k) {
+    const detail::RiccatiStage& s = nt.stages[k];
+    if (k < dims_.N) {
+      sol->u[k] = s.u;
+      sol->pi[k] = s.pi;
+      sol->lam_u[k] = s.lam.head(s.nu) - s.lam.segment(s.oUb(), s.nu);
+    }
+    sol->lam_g[k] = s.lam.segment(s.oL(), s.ng) - s.lam.segment(s.oU(), s.ng);
+  }
+  sol->x[0] = x0;
+  detail::simulateStates(qp, sol);
+  detail::finishSolution(qp, settings_.slack_tolerance, &ws.finish, sol);
+  ws.has_previous = status == QpStatus::kSolved;
+  return status;
+}
+
+}  // namespace so3nmpc::qp
