@@ -9,7 +9,7 @@
 // L_j = E1..E_{j-1} and U_j = E_{j+1}..E3,
 //   dR+ = R sum_j L_j dE_j U_j,   dE_j = sum_k (dE_j/dphi_k) dphi_j(k),   phi_j = h b_j omega_j,
 // and d omega_j follows the RK stage recursion d k_j = G(omega_j) d omega_j + J^-1 M_f df.
-#include <Eigen/Geometry>  // Vector3::cross, used by model/attitude_dynamics.hpp too
+#include <Eigen/Geometry>  // Vector3::cross
 #include <array>
 
 #include "so3nmpc/integrator/attitude_integrator.hpp"
@@ -95,7 +95,7 @@ void AttitudeIntegrator::crouchGrossman3(const Vec12& x, const Vec3& u, double h
   if (A) {
     A->setZero();
     for (int j = 0; j < 3; ++j)
-      for (int i = 0; i < 3; ++i) A->block<3, 3>(3 * j, 3 * i).diagonal().setConstant(P(j, i));
+      for (int i = 0; i < 3; ++i) A->block<3, 3>(3 * j, 3 * i).diagonal().setConstant(P(i, j));
     A->block<9, 3>(0, 9) = T * Vw;
     A->block<3, 3>(9, 9) = Mat3::Identity() + h * (kB[0] * Dw[0] + kB[1] * Dw[1] + kB[2] * Dw[2]);
   }

@@ -3,8 +3,6 @@
 //
 // Sensitivities by differentiating each stage: with x_i the stage points and F_i = df/dx(x_i),
 // dk_i/dx = F_i dx_i/dx and dk_i/df = F_i dx_i/df + df/du (the latter constant).
-#include <Eigen/Geometry>  // Vector3::cross in model/attitude_dynamics.hpp
-
 #include "so3nmpc/integrator/attitude_integrator.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
 

@@ -57,7 +57,10 @@ RiccatiStage::RiccatiStage(int nx, int nu_in, int ng_in)
   P.setZero(nx, nx);
   K.setZero(nu, nx);
   BtP.setZero(nu, nx);
-  AtP.setZero(nx, nx);
+  AK.setZero(nx, nx);
+  PAK.setZero(nx, nx);
+  RK.setZero(nu, nx);
+  Re.setZero(nu, nu);
   Se.setZero(nu, nx);
   llt = Eigen::LLT<Eigen::MatrixXd>(nu);
   p.setZero(nx);
@@ -79,10 +82,9 @@ RiccatiNewton::RiccatiNewton(const OcpQpDims& d) : dims(d) {
   for (int k = 0; k <= d.N; ++k) stages.emplace_back(d.nx, k < d.N ? d.nu : 0, d.ng[k]);
 }
 
-void RiccatiNewton::evaluate(const OcpQp& qp, double* res_stat, double* res_feas, double* mu,
-                             int* n_active) {
+RiccatiNewton::Measures RiccatiNewton::evaluate(const OcpQp& qp) {
   const int N = dims.N;
-  double stat = 0.0, feas = 0.0, comp = 0.0;
+  double stat = 0.0, feas = 0.0, comp = 0.0, comp_max = 0.0, lam_max = 0.0, total = 0.0;
   int active = 0;
   for (int k = 0; k <= N; ++k) {
     RiccatiStage& s = stages[k];
@@ -133,12 +135,23 @@ void RiccatiNewton::evaluate(const OcpQp& qp, double* res_stat, double* res_feas
     stat = std::max({stat, infNorm(s.rd_sl), infNorm(s.rd_su)});
     feas = std::max(feas, infNorm(s.rp));
     comp += s.t.dot(s.lam);  // absent entries have lam = 0
+    if (s.m > 0) {
+      comp_max = std::max(comp_max, s.t.cwiseProduct(s.lam).maxCoeff());
+      lam_max = std::max(lam_max, s.lam.maxCoeff());
+    }
     active += static_cast<int>(s.mask.sum());
+    total += s.rd_u.sum() + s.rd_x.sum() + s.rd_sl.sum() + s.rd_su.sum() + s.rp.sum() +
+             s.rdyn.sum() + s.t.sum() + s.lam.sum();
   }
-  *res_stat = stat;
-  *res_feas = feas;
-  *n_active = active;
-  *mu = active > 0 ? comp / active : 0.0;
+  Measures out;
+  out.stationarity = stat;
+  out.feasibility = feas;
+  out.mu = active > 0 ? comp / active : 0.0;
+  out.max_comp = comp_max;
+  out.max_lam = lam_max;
+  out.n_active = active;
+  out.finite = std::isfinite(total + comp);
+  return out;
 }
 
 bool RiccatiNewton::factorize(const OcpQp& qp) {
@@ -177,8 +190,9 @@ bool RiccatiNewton::factorize(const OcpQp& qp) {
     s.St.noalias() += qp.D[k].transpose() * s.WC;
 
     s.BtP.noalias() = qp.B[k].transpose() * next.P;
-    s.Rt.noalias() += s.BtP * qp.B[k];
-    s.llt.compute(s.Rt);
+    s.Re = s.Rt;
+    s.Re.noalias() += s.BtP * qp.B[k];
+    s.llt.compute(s.Re);
     if (s.llt.info() != Eigen::Success) return false;
     if (k == 0) break;  // dx_0 = 0: stage 0 needs no feedback gain and no P_0
     s.Se = s.St;
@@ -186,10 +200,18 @@ bool RiccatiNewton::factorize(const OcpQp& qp) {
     s.K = s.Se;
     s.llt.solveInPlace(s.K);
     s.K = -s.K;
-    s.AtP.noalias() = qp.A[k].transpose() * next.P;
+    // P = [I; K]' [Qt St'; St Rt] [I; K] + (A + B K)' P+ (A + B K): a sum of PSD terms, unlike
+    // Qt + A'P+A - Se' Re^-1 Se, whose cancellation loses P's small eigenvalues when barrier
+    // weights are huge near convergence.
+    s.AK = qp.A[k];
+    s.AK.noalias() += qp.B[k] * s.K;
+    s.PAK.noalias() = next.P * s.AK;
     s.P = s.Qt;
-    s.P.noalias() += s.AtP * qp.A[k];
-    s.P.noalias() += s.Se.transpose() * s.K;
+    s.P.noalias() += s.AK.transpose() * s.PAK;
+    s.RK.noalias() = s.Rt * s.K;
+    s.RK += s.St;
+    s.P.noalias() += s.K.transpose() * s.RK;
+    s.P.noalias() += s.St.transpose() * s.K;
     symmetrize(s.P);
   }
   return true;

@@ -2,8 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "ocp_qp_common.hpp"
 #include "riccati_workspace.hpp"
@@ -17,6 +20,7 @@ struct RiccatiSolver::Workspace {
   const OcpQp* qp = nullptr;
   detail::DataCheck data = detail::DataCheck::kInvalid;
   bool has_previous = false;  ///< the iterate holds a solution usable as warm start
+  double gradient_scale = 1.0;  ///< max(1, |q|, |r|, l1): scale of the dual residuals
 };
 
 namespace {
@@ -35,6 +39,7 @@ void checkSettings(const RiccatiSettings& s) {
   if (!(s.step_fraction > 0.0 && s.step_fraction < 1.0)) fail("step_fraction", s.step_fraction);
   if (!(s.warm_start_floor > 0.0)) fail("warm_start_floor", s.warm_start_floor);
   if (!(s.slack_tolerance >= 0.0)) fail("slack_tolerance", s.slack_tolerance);
+  if (!(s.divergence_multiplier > 0.0)) fail("divergence_multiplier", s.divergence_multiplier);
 }
 
 /// Which inequalities exist for this data: finite bounds, slacks only on soft rows.
@@ -82,10 +87,16 @@ void initialise(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0, bo
     }
     s.g.noalias() = qp.C[k] * s.x;
     if (s.nu > 0) s.g.noalias() += qp.D[k] * s.u;
-    // Slack variables of soft rows first: the row inequalities depend on them.
+    // Slack variables of soft rows first: the row inequalities depend on them. Cold, a slack
+    // absorbs the row's current violation, so the relaxed rows start primal feasible.
     for (int j = 0; j < s.ng; ++j) {
-      for (int i : {s.oSl() + j, s.oSu() + j}) {
-        s.t(i) = s.mask(i) > 0.0 ? (warm ? std::max(s.t(i), floor) : floor) : 1.0;
+      const int iSl = s.oSl() + j, iSu = s.oSu() + j;
+      if (warm) {
+        s.t(iSl) = s.mask(iSl) > 0.0 ? std::max(s.t(iSl), floor) : 1.0;
+        s.t(iSu) = s.mask(iSu) > 0.0 ? std::max(s.t(iSu), floor) : 1.0;
+      } else {
+        s.t(iSl) = s.mask(iSl) > 0.0 ? floor + std::max(0.0, qp.lg[k](j) - s.g(j)) : 1.0;
+        s.t(iSu) = s.mask(iSu) > 0.0 ? floor + std::max(0.0, s.g(j) - qp.ug[k](j)) : 1.0;
       }
     }
     for (int i = 0; i < s.oSl(); ++i) {
@@ -110,6 +121,19 @@ void initialise(const OcpQp& qp, const Eigen::Ref<const Eigen::VectorXd>& x0, bo
         s.lam(i) = 0.0;
       } else {
         s.lam(i) = warm ? std::max(s.lam(i), floor) : set.init_mu / s.t(i);
+      }
+    }
+    if (!warm) {
+      // Soft sides: split the marginal penalty l1 + l2 s between the row and its slack, which
+      // zeroes the slack's dual residual (its optimal multipliers are of that size, often far
+      // from init_mu, and growing them through the barrier costs many short steps).
+      for (int j = 0; j < s.ng; ++j) {
+        for (const auto& [iRow, iS] : {std::pair{s.oL() + j, s.oSl() + j}, {s.oU() + j, s.oSu() + j}}) {
+          if (s.mask(iS) <= 0.0) continue;
+          const double half = 0.5 * (qp.l1[k](j) + qp.l2[k](j) * s.t(iS));
+          s.lam(iRow) = std::max(s.lam(iRow), half);
+          s.lam(iS) = std::max(s.lam(iS), half);
+        }
       }
     }
   }
@@ -140,6 +164,14 @@ void RiccatiSolver::prepare(const OcpQp& qp) {
   detail::checkLayout(qp, dims_);
   ws_->qp = &qp;
   ws_->data = detail::checkData(qp);
+  if (ws_->data != detail::DataCheck::kOk) return;
+  double scale = 1.0;
+  for (int k = 0; k <= dims_.N; ++k) {
+    scale = std::max(scale, qp.q[k].lpNorm<Eigen::Infinity>());
+    if (k < dims_.N) scale = std::max(scale, qp.r[k].lpNorm<Eigen::Infinity>());
+    if (qp.dims.ng[k] > 0) scale = std::max(scale, qp.l1[k].maxCoeff());
+  }
+  ws_->gradient_scale = scale;
 }
 
 void RiccatiSolver::resetWarmStart() { ws_->has_previous = false; }
@@ -162,22 +194,28 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
   QpStatus status = QpStatus::kIterationLimit;
   int it = 0;
   for (;; ++it) {
-    double res_stat = 0.0, res_feas = 0.0, mu = 0.0;
-    int n_active = 0;
-    nt.evaluate(qp, &res_stat, &res_feas, &mu, &n_active);
-    if (!std::isfinite(res_stat + res_feas + mu)) {
-      // Numerical breakdown: hand back the (finite, bound-respecting) cold starting point.
+    const detail::RiccatiNewton::Measures m = nt.evaluate(qp);
+    if (std::getenv("RDBG")) std::fprintf(stderr, "it %d stat %.3e feas %.3e mu %.3e maxc %.3e maxlam %.3e\n", it, m.stationarity, m.feasibility, m.mu, m.max_comp, m.max_lam);
+    if (!m.finite || m.max_lam > settings_.divergence_multiplier) {
+      // Diverging multipliers: the hard constraints admit no point. Hand back the (finite,
+      // bound-respecting) cold starting point rather than a blown-up iterate.
       initialise(qp, x0, false, settings_, &nt);
+      status = QpStatus::kInfeasible;
       break;
     }
-    if (res_stat <= settings_.tol_stationarity && res_feas <= settings_.tol_feasibility &&
-        mu <= settings_.tol_complementarity) {
+    // The stationarity tolerance scales with the multipliers: its rounding floor grows with them.
+    const double dual_scale = std::max(ws.gradient_scale, m.max_lam);
+    if (m.stationarity <= settings_.tol_stationarity * dual_scale &&
+        m.feasibility <= settings_.tol_feasibility &&
+        m.max_comp <= settings_.tol_complementarity) {
       status = QpStatus::kSolved;
       break;
     }
     if (it == settings_.max_iterations) break;
     if (!nt.factorize(qp)) {
-      status = QpStatus::kInvalidInput;  // R_k + B'P B not positive definite: R is not PD
+      // At the start: R_k + B'P B not positive definite, i.e. R is not PD (bad data). Later:
+      // the barrier terms have exhausted double precision; the iterate is the best there is.
+      status = it == 0 ? QpStatus::kInvalidInput : QpStatus::kIterationLimit;
       break;
     }
 
@@ -191,17 +229,18 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
       s.dt_aff = s.dt;
       s.dlam_aff = s.dlam;
     }
-    mu_aff = n_active > 0 ? mu_aff / n_active : 0.0;
+    mu_aff = m.n_active > 0 ? mu_aff / m.n_active : 0.0;
 
     // Corrector: centring by Mehrotra's heuristic plus the second-order term.
-    const double ratio = mu > 0.0 ? mu_aff / mu : 0.0;
-    const double target = ratio * ratio * ratio * mu;
+    const double ratio = m.mu > 0.0 ? mu_aff / m.mu : 0.0;
+    const double target = ratio * ratio * ratio * m.mu;
     for (detail::RiccatiStage& s : nt.stages) {
       s.rc = (s.t.cwiseProduct(s.lam) + s.dt_aff.cwiseProduct(s.dlam_aff)).array() - target;
       s.rc = s.rc.cwiseProduct(s.mask);
     }
     nt.solve(qp);
     const double alpha = std::min(1.0, settings_.step_fraction * nt.maxStep());
+    if (std::getenv("RDBG")) std::fprintf(stderr, "   alpha_aff %.3e sigma %.3e alpha %.3e\n", alpha_aff, ratio*ratio*ratio, alpha);
     takeStep(alpha, &nt);
   }
 
@@ -214,7 +253,8 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
   for (int k = 0; k <= dims_.N; ++k) {
     const detail::RiccatiStage& s = nt.stages[k];
     if (k < dims_.N) {
-      sol->u[k] = s.u;
+      // Interior iterates meet the bounds only to the tolerance; the returned input meets them.
+      sol->u[k] = s.u.cwiseMax(qp.lbu[k]).cwiseMin(qp.ubu[k]);
       sol->pi[k] = s.pi;
       sol->lam_u[k] = s.lam.head(s.nu) - s.lam.segment(s.oUb(), s.nu);
     }

@@ -42,7 +42,7 @@ struct RiccatiStage {
   Eigen::VectorXd dL, dU, rhoL, rhoU, omega, what;
   Eigen::MatrixXd Rt, St, Qt, WC, WD;
   Eigen::VectorXd rhat, qhat;
-  Eigen::MatrixXd P, K, BtP, AtP, Se;
+  Eigen::MatrixXd P, K, BtP, Se, Re, AK, PAK, RK;
   Eigen::LLT<Eigen::MatrixXd> llt;
   Eigen::VectorXd p, kk, v, re;
   // Step.
@@ -53,8 +53,18 @@ struct RiccatiStage {
 struct RiccatiNewton {
   explicit RiccatiNewton(const OcpQpDims& dims);
 
-  /// Row values, all residuals; returns (stationarity, feasibility) norms and sets mu.
-  void evaluate(const OcpQp& qp, double* res_stat, double* res_feas, double* mu, int* n_active);
+  /// Norms of the current iterate's residuals.
+  struct Measures {
+    double stationarity = 0.0;  ///< Lagrangian gradient
+    double feasibility = 0.0;   ///< dynamics and c(y) - t
+    double mu = 0.0;            ///< average t_i lam_i (centring)
+    double max_comp = 0.0;      ///< largest t_i lam_i (termination)
+    double max_lam = 0.0;       ///< largest multiplier (divergence: infeasible hard rows)
+    int n_active = 0;           ///< number of inequalities present
+    bool finite = true;         ///< every residual is finite (NaN would hide in max())
+  };
+  /// Row values and all residuals of the current iterate.
+  Measures evaluate(const OcpQp& qp);
   /// Stage Hessians with barrier terms and the Riccati factorisation. False if some
   /// R_k + B'P B is not positive definite.
   bool factorize(const OcpQp& qp);

@@ -5,12 +5,16 @@
 
 namespace so3nmpc::testing {
 
-/// Number of calls to global operator new since the process started.
+/// Heap allocations (malloc, calloc, realloc and operator new) since the process started.
 std::size_t allocationCount();
+
+/// False under AddressSanitizer, where only operator new (not Eigen's malloc) is counted.
+bool countsMalloc();
 
 /// Counts allocations between construction and `count()`.
 class AllocationGuard {
  public:
+  static bool active() { return countsMalloc(); }
   AllocationGuard() : start_(allocationCount()) {}
   std::size_t count() const { return allocationCount() - start_; }
 

@@ -113,7 +113,6 @@ class WaypointReference final : public ReferenceSource {
   int reached_ = 0;
   double t0_ = 0.0;        ///< start of the position segment
   double t0_yaw_ = 0.0;    ///< start of the heading segment
-  double yaw_start_ = 0.0; ///< heading at the start of the heading segment (unwrapped)
   std::array<Quintic, 3> seg_;
   Quintic yaw_seg_;
 };

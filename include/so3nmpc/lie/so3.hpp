@@ -3,7 +3,9 @@
 // projection of a near-rotation, and the attitude errors of Lee, Leok & McClamroch used by
 // the paper's cost. Perturbations are on the right, R <- R * exp(delta^), delta in body frame.
 #include <Eigen/Core>
+#include <Eigen/Geometry>  // cross()
 #include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
 
 #include "so3nmpc/core/types.hpp"

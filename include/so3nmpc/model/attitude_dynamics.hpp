@@ -2,6 +2,8 @@
 // Rotational dynamics of the paper's eqs. (2c)-(2d) on the 12-element state X = [b1 b2 b3 omega]:
 //   R_dot = R omega^,   J omega_dot = M(f) - omega x J omega,   M(f) = moment rows of allocation.
 // Header-only and allocation-free: called inside the integrator's hot loop.
+#include <Eigen/Geometry>  // cross()
+
 #include "so3nmpc/core/types.hpp"
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/vehicle.hpp"

@@ -6,6 +6,7 @@
 // modified stage Hessian. Everything depends on x0, so prepare() only records the data and all
 // work happens in solve(). Warm start (copying the last primal-dual point, pushed off the
 // boundary) is available but weak: interior-point iterates must re-centre, so it saves little.
+// Infeasible hard rows are detected heuristically (diverging multipliers), not by a certificate.
 #include <Eigen/Core>
 #include <memory>
 
@@ -16,15 +17,22 @@ namespace so3nmpc::qp {
 /// Tuning of RiccatiSolver. Defaults suit NMPC problems scaled to O(1)..O(1e3).
 struct RiccatiSettings {
   int max_iterations = 50;            ///< interior-point iterations before kIterationLimit
-  double tol_stationarity = 1e-8;     ///< |grad of Lagrangian|_inf at convergence
-  double tol_feasibility = 1e-9;      ///< |dynamics and inequality residuals|_inf
-  double tol_complementarity = 1e-9;  ///< average complementarity mu
+  /// Convergence: |grad of Lagrangian|_inf <= tol_stationarity * scale with
+  /// scale = max(1, |q|_inf, |r|_inf, max l1, largest multiplier), and absolute
+  /// |dynamics and inequality residuals|_inf <= tol_feasibility and largest
+  /// slack * multiplier product <= tol_complementarity.
+  double tol_stationarity = 1e-9;
+  double tol_feasibility = 1e-9;
+  double tol_complementarity = 1e-10;
   double init_slack = 1.0;            ///< cold start: inequality slacks are at least this
   double init_mu = 1.0;               ///< cold start: multipliers are init_mu / slack
   double step_fraction = 0.995;       ///< fraction of the step to the boundary taken
   bool warm_start = false;            ///< start from the previous solution (see header comment)
   double warm_start_floor = 1e-3;     ///< warm start: slacks and multipliers raised to this
   double slack_tolerance = 1e-6;      ///< a soft row counts as relaxed above this violation
+  /// A multiplier above this means the hard rows are infeasible (the IPM's multipliers diverge
+  /// on an empty feasible set); the solve stops with kInfeasible.
+  double divergence_multiplier = 1e12;
 };
 
 /// Riccati-based interior-point OcpQp solver. Allocates only in the constructor.

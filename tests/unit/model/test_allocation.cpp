@@ -3,6 +3,7 @@
 // swapped rotor or a flipped spin.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <cmath>
 #include <string>

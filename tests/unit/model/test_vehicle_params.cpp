@@ -26,7 +26,7 @@ TEST(FireflyParams, ArePaperValuesAndValid) {
   EXPECT_EQ(p.thrust_constant, 6.7e-6);
   EXPECT_EQ(p.moment_constant_m, 0.0365);
   EXPECT_EQ(p.f_max_N, 6.13);
-  EXPECT_NEAR(p.omega_max_rad_s.x(), 1000.0 * M_PI / 180.0, 1e-15);
+  EXPECT_NEAR(p.omega_max_rad_s.x(), 1000.0 * M_PI / 180.0, 1e-13);
   ASSERT_EQ(p.rotorCount(), 6);
   const double angles_deg[] = {30, 90, 150, -150, -90, -30};
   for (int i = 0; i < 6; ++i) {

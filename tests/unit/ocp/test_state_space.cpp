@@ -182,7 +182,6 @@ INSTANTIATE_TEST_SUITE_P(AllSpaces, StateSpaceBattery,
 TEST(EuclideanStateSpace, IsPlainAdditionInEveryDirection) {
   // The embedding's Jacobians hold off the manifold too (nothing restricts them to SO(3)).
   EuclideanStateSpace S;
-  std::mt19937 rng(16);
   Vec12 x0, x1;
   x0.setRandom();
   x1.setRandom();

@@ -1,0 +1,118 @@
+#pragma once
+// The paper's outer loop (Kamel et al. 2015, eqs. 4-6): per axis a double integrator
+// p_ddot = a_cmd with an integral state, x = [int e_p dt, e_p, e_v], e_p = p - p_ref,
+// e_v = v - v_ref, controlled by an LQR gain, plus the reference acceleration as feed-forward:
+//   a_cmd = a_ref - K x,     T_d = m (a_cmd + g e3)   (limited in tilt and magnitude),
+//   R_d = so3::desiredAttitude(T_d, psi_d),  omega_d by differential flatness from the jerk.
+// After a rotor failure the heading is freed (psi_d := current heading) and the thrust limit
+// drops to the rotors that remain; the position is still held.
+#include <string>
+
+#include "so3nmpc/control/cascade.hpp"
+#include "so3nmpc/core/types.hpp"
+#include "so3nmpc/model/vehicle.hpp"
+
+namespace so3nmpc {
+
+/// LQR weights of one axis: cost int (q_int xi^2 + q_pos e_p^2 + q_vel e_v^2 + r u^2) dt,
+/// u = a_cmd - a_ref [m/s^2], xi = int e_p dt [m s].
+struct AxisLqrWeights {
+  double q_int = 1.0;  ///< [1/(m^2 s^2)] integral of the position error
+  double q_pos = 1.0;  ///< [1/m^2]
+  double q_vel = 1.0;  ///< [s^2/m^2]
+  double r = 1.0;      ///< [s^4/m^2] acceleration effort
+};
+
+/// Defaults: see configs/controllers/position_lqr.yaml for the reasons.
+struct PositionLqrSettings {
+  /// K = [2, 8.32, 5.06]: poles -0.29 and -2.39 +- 1.12i rad/s.
+  AxisLqrWeights xy{4.0, 49.0, 9.0, 1.0};
+  /// K = [3, 11.91, 6.99]: real poles -0.30, -2.21, -4.48 rad/s (no altitude overshoot).
+  AxisLqrWeights z{9.0, 100.0, 25.0, 1.0};
+  double max_tilt_rad = 0.7853981633974483;  ///< 45 deg between T_d and e3
+  /// Fraction of the usable rotors' total thrust n f_max kept for attitude control.
+  double thrust_margin = 0.2;
+  /// Lower bound on the vertical thrust, as a fraction of the weight m g.
+  double min_thrust_fraction = 0.25;
+  /// |K_int * integral| per axis is clamped to this [m/s^2].
+  double max_integral_accel_m_s2 = 2.0;
+  /// An axis integrates only while |e_p| is within this band [m]: the integral is there for
+  /// steady offsets (mass error, wind), and integrating a large transient error only adds
+  /// overshoot after it. Infinity integrates always.
+  double integral_band_m = 0.5;
+  /// A time step longer than this (a gap, a restart) is not integrated [s].
+  double max_dt_s = 0.05;
+};
+
+/// Empty if `s` is usable, else a message naming the field and value.
+std::string validate(const PositionLqrSettings& s);
+
+/// What the thrust vector may be: vertical part in [min, max], tilt from e3 at most max_tilt,
+/// norm at most max. Saturation keeps the vertical part first (altitude before position).
+struct ThrustEnvelope {
+  double mass_kg = 1.0;
+  double min_thrust_N = 0.0;  ///< lower bound on the vertical component
+  double max_thrust_N = 0.0;  ///< bound on |T|
+  double max_tilt_rad = 0.0;
+
+  /// The nearest admissible thrust vector in the order above; flags say what was limited.
+  Vec3 saturate(const Vec3& T_N, bool* vertical_limited, bool* horizontal_limited) const;
+  /// Empty if T = m (a + g e3) is admissible; otherwise which limit it breaks, with values.
+  std::string violation(const Vec3& a_W) const;
+};
+
+/// The envelope the controller uses for `usable_rotors` rotors (n, or fewer after a failure).
+ThrustEnvelope thrustEnvelope(const Vehicle& vehicle, const PositionLqrSettings& s,
+                              int usable_rotors);
+
+/// Per-axis gains [K_int, K_pos, K_vel] from the continuous-time LQR of the axis.
+/// Throws std::invalid_argument (via solveContinuousLqr) for unusable weights.
+Eigen::RowVector3d axisLqrGain(const AxisLqrWeights& w);
+
+class PositionLqrController final : public PositionController {
+ public:
+  /// Throws std::invalid_argument naming the field for unusable settings.
+  PositionLqrController(const Vehicle& vehicle, const PositionLqrSettings& settings = {});
+
+  std::string name() const override { return "position_lqr"; }
+  /// One control step; allocation-free. A non-finite state or reference gives a level,
+  /// hover-thrust target and leaves the integrators untouched.
+  AttitudeTarget update(const StateEstimate& x, const FlatReference& ref) override;
+  /// Frees the heading and lowers the thrust limit to the rotors that remain.
+  void notifyRotorFailure(int rotor) override;
+  /// Integrators to zero, failure cleared.
+  void reset() override;
+
+  /// Rows x, y, z; columns [K_int, K_pos, K_vel].
+  const Mat3& gains() const { return K_; }
+  const PositionLqrSettings& settings() const { return s_; }
+  const ThrustEnvelope& envelope() const { return envelope_; }
+  /// The integral states [m s].
+  const Vec3& integral() const { return integral_; }
+  /// The last commanded acceleration (after limits) [m/s^2].
+  const Vec3& lastAcceleration() const { return a_cmd_; }
+  /// Whether the last step hit the thrust/tilt limits (vertical, horizontal).
+  bool verticalSaturated() const { return sat_vertical_; }
+  bool horizontalSaturated() const { return sat_horizontal_; }
+  bool headingFree() const { return failed_rotor_ >= 0; }
+
+ private:
+  PositionLqrSettings s_;
+  double mass_kg_;
+  Vec3 omega_max_;
+  int rotors_;
+  int opposite_[kMaxRotors];
+  double f_max_N_;
+  Mat3 K_;
+  Vec3 integral_limit_;
+  ThrustEnvelope envelope_;
+
+  Vec3 integral_ = Vec3::Zero();
+  Vec3 a_cmd_ = Vec3::Zero();
+  double t_prev_ = 0.0;
+  bool have_prev_ = false;
+  bool sat_vertical_ = false, sat_horizontal_ = false;
+  int failed_rotor_ = -1;
+};
+
+}  // namespace so3nmpc

@@ -1,0 +1,217 @@
+#include "so3nmpc/control/position_lqr.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "so3nmpc/control/flatness.hpp"
+#include "so3nmpc/control/lqr.hpp"
+#include "so3nmpc/lie/so3.hpp"
+
+namespace so3nmpc {
+namespace {
+
+bool finiteInRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+std::string checkAxis(const AxisLqrWeights& w, const char* axis) {
+  std::ostringstream e;
+  if (!(std::isfinite(w.q_int) && w.q_int > 0.0))
+    e << axis << ".q_int must be positive (the integral state needs a cost to be stabilised), got "
+      << w.q_int;
+  else if (!(std::isfinite(w.q_pos) && w.q_pos >= 0.0))
+    e << axis << ".q_pos must be >= 0, got " << w.q_pos;
+  else if (!(std::isfinite(w.q_vel) && w.q_vel >= 0.0))
+    e << axis << ".q_vel must be >= 0, got " << w.q_vel;
+  else if (!(std::isfinite(w.r) && w.r > 0.0))
+    e << axis << ".r must be positive, got " << w.r;
+  return e.str();
+}
+
+bool finite(const FlatReference& r) {
+  return r.p_W.allFinite() && r.v_W.allFinite() && r.a_W.allFinite() && r.j_W.allFinite() &&
+         std::isfinite(r.yaw_rad) && std::isfinite(r.yaw_rate_rad_s);
+}
+
+}  // namespace
+
+std::string validate(const PositionLqrSettings& s) {
+  std::string e = checkAxis(s.xy, "xy");
+  if (e.empty()) e = checkAxis(s.z, "z");
+  if (!e.empty()) return e;
+  std::ostringstream o;
+  if (!(std::isfinite(s.max_tilt_rad) && s.max_tilt_rad > 0.0 && s.max_tilt_rad < 0.5 * M_PI))
+    o << "max_tilt_rad must be in (0, pi/2), got " << s.max_tilt_rad;
+  else if (!finiteInRange(s.thrust_margin, 0.0, 0.9))
+    o << "thrust_margin must be in [0, 0.9], got " << s.thrust_margin;
+  else if (!finiteInRange(s.min_thrust_fraction, 0.0, 1.0) || s.min_thrust_fraction == 1.0)
+    o << "min_thrust_fraction must be in [0, 1), got " << s.min_thrust_fraction;
+  else if (!(std::isfinite(s.max_integral_accel_m_s2) && s.max_integral_accel_m_s2 >= 0.0))
+    o << "max_integral_accel_m_s2 must be >= 0, got " << s.max_integral_accel_m_s2;
+  else if (!(s.integral_band_m > 0.0))
+    o << "integral_band_m must be positive, got " << s.integral_band_m;
+  else if (!(std::isfinite(s.max_dt_s) && s.max_dt_s > 0.0))
+    o << "max_dt_s must be positive, got " << s.max_dt_s;
+  return o.str();
+}
+
+Vec3 ThrustEnvelope::saturate(const Vec3& T_N, bool* vertical_limited,
+                              bool* horizontal_limited) const {
+  Vec3 T = T_N;
+  *vertical_limited = false;
+  *horizontal_limited = false;
+  if (T.z() < min_thrust_N) {
+    T.z() = min_thrust_N;
+    *vertical_limited = true;
+  } else if (T.z() > max_thrust_N) {
+    T.z() = max_thrust_N;
+    *vertical_limited = true;
+  }
+  const double h = std::hypot(T.x(), T.y());
+  const double h_max = std::min(T.z() * std::tan(max_tilt_rad),
+                                std::sqrt(std::max(0.0, max_thrust_N * max_thrust_N - T.z() * T.z())));
+  if (h > h_max) {
+    const double k = h > 0.0 ? h_max / h : 0.0;
+    T.x() *= k;
+    T.y() *= k;
+    *horizontal_limited = true;
+  }
+  return T;
+}
+
+std::string ThrustEnvelope::violation(const Vec3& a_W) const {
+  const Vec3 T = mass_kg * (a_W + kGravity * Vec3::UnitZ());
+  const double rel = 1e-9;
+  std::ostringstream e;
+  if (!T.allFinite()) {
+    e << "acceleration is not finite";
+  } else if (T.z() < min_thrust_N * (1.0 - rel)) {
+    e << "vertical acceleration " << a_W.z() << " m/s^2 needs a vertical thrust of " << T.z()
+      << " N, below the minimum " << min_thrust_N << " N";
+  } else if (T.norm() > max_thrust_N * (1.0 + rel)) {
+    e << "|a + g e3| = " << (a_W + kGravity * Vec3::UnitZ()).norm() << " m/s^2 needs a thrust of "
+      << T.norm() << " N, above the limit " << max_thrust_N << " N";
+  } else {
+    const double tilt = std::atan2(std::hypot(T.x(), T.y()), T.z());
+    if (tilt > max_tilt_rad * (1.0 + rel))
+      e << "horizontal acceleration " << std::hypot(a_W.x(), a_W.y()) << " m/s^2 needs a tilt of "
+        << tilt * 180.0 / M_PI << " deg, above the limit " << max_tilt_rad * 180.0 / M_PI
+        << " deg";
+  }
+  return e.str();
+}
+
+ThrustEnvelope thrustEnvelope(const Vehicle& vehicle, const PositionLqrSettings& s,
+                              int usable_rotors) {
+  ThrustEnvelope env;
+  env.mass_kg = vehicle.mass();
+  env.min_thrust_N = s.min_thrust_fraction * vehicle.mass() * kGravity;
+  env.max_thrust_N = usable_rotors * vehicle.params().f_max_N * (1.0 - s.thrust_margin);
+  env.max_tilt_rad = s.max_tilt_rad;
+  return env;
+}
+
+Eigen::RowVector3d axisLqrGain(const AxisLqrWeights& w) {
+  // x = [xi, e_p, e_v]: xi_dot = e_p, e_p_dot = e_v, e_v_dot = u.
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(3, 3);
+  A(0, 1) = 1.0;
+  A(1, 2) = 1.0;
+  Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3, 1);
+  B(2, 0) = 1.0;
+  const Eigen::MatrixXd Q = Eigen::Vector3d(w.q_int, w.q_pos, w.q_vel).asDiagonal();
+  const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, w.r);
+  return solveContinuousLqr(A, B, Q, R).K.row(0);
+}
+
+PositionLqrController::PositionLqrController(const Vehicle& vehicle,
+                                             const PositionLqrSettings& settings)
+    : s_(settings),
+      mass_kg_(vehicle.mass()),
+      omega_max_(vehicle.params().omega_max_rad_s),
+      rotors_(vehicle.rotorCount()),
+      f_max_N_(vehicle.params().f_max_N) {
+  const std::string err = validate(settings);
+  if (!err.empty()) throw std::invalid_argument("position_lqr: " + err);
+  for (int i = 0; i < kMaxRotors; ++i) opposite_[i] = i < rotors_ ? vehicle.oppositeRotor(i) : i;
+  K_.row(0) = axisLqrGain(s_.xy);
+  K_.row(1) = K_.row(0);
+  K_.row(2) = axisLqrGain(s_.z);
+  for (int k = 0; k < 3; ++k) integral_limit_(k) = s_.max_integral_accel_m_s2 / K_(k, 0);
+  envelope_ = thrustEnvelope(vehicle, s_, rotors_);
+  if (!(envelope_.max_thrust_N > mass_kg_ * kGravity)) {
+    std::ostringstream e;
+    e << "position_lqr: thrust_margin " << s_.thrust_margin << " leaves " << envelope_.max_thrust_N
+      << " N, not more than the weight " << mass_kg_ * kGravity << " N";
+    throw std::invalid_argument(e.str());
+  }
+}
+
+AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatReference& ref) {
+  AttitudeTarget target;
+  target.free_heading = headingFree();
+  const bool state_ok = std::isfinite(x.t_s) && x.p_W.allFinite() && x.v_W.allFinite() &&
+                        x.R_WB.allFinite() && x.omega_B.allFinite();
+  if (!state_ok || !finite(ref)) {
+    // Level at the current (or reference) heading with hover thrust: the least surprising
+    // command when nothing can be trusted; the integrators keep their values.
+    const double psi = x.R_WB.allFinite() ? so3::heading(x.R_WB)
+                                          : (std::isfinite(ref.yaw_rad) ? ref.yaw_rad : 0.0);
+    target.R_d = so3::desiredAttitude(Vec3::UnitZ(), psi);
+    target.thrust_N = mass_kg_ * kGravity;
+    a_cmd_.setZero();
+    return target;
+  }
+
+  double dt = have_prev_ ? x.t_s - t_prev_ : 0.0;
+  if (!(dt > 0.0 && dt <= s_.max_dt_s)) dt = 0.0;
+  t_prev_ = x.t_s;
+  have_prev_ = true;
+
+  const Vec3 e_p = x.p_W - ref.p_W;
+  const Vec3 e_v = x.v_W - ref.v_W;
+  // Anti-windup: an axis whose command was limited last step does not integrate (xy by the
+  // tilt/norm limit, z by the vertical limits), nor one whose error is outside the band, and the
+  // integral is clamped so its share of the command never exceeds max_integral_accel.
+  for (int k = 0; k < 3; ++k) {
+    const bool frozen =
+        (k < 2 ? sat_horizontal_ : sat_vertical_) || !(std::abs(e_p(k)) <= s_.integral_band_m);
+    if (!frozen) integral_(k) += e_p(k) * dt;
+    integral_(k) = std::clamp(integral_(k), -integral_limit_(k), integral_limit_(k));
+  }
+  const Vec3 a_fb = -(K_.col(0).cwiseProduct(integral_) + K_.col(1).cwiseProduct(e_p) +
+                      K_.col(2).cwiseProduct(e_v));
+  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_fb + kGravity * Vec3::UnitZ());
+  const Vec3 T_d = envelope_.saturate(T_raw, &sat_vertical_, &sat_horizontal_);
+  a_cmd_ = T_d / mass_kg_ - kGravity * Vec3::UnitZ();
+
+  // Free heading: track whatever heading the vehicle has now (no yaw error), with no yaw-rate
+  // feed-forward, so only roll and pitch are asked for.
+  const double psi_d = headingFree() ? so3::heading(x.R_WB) : ref.yaw_rad;
+  const double psi_dot = headingFree() ? 0.0 : ref.yaw_rate_rad_s;
+  const FlatAttitude fa = flatAttitude(T_d, mass_kg_ * ref.j_W, psi_d, psi_dot);
+  target.R_d = fa.R_d;
+  // The feed-forward rate is bounded by what the gyro (and the attitude loop) accepts.
+  target.omega_d = fa.omega_d.cwiseMax(-omega_max_).cwiseMin(omega_max_);
+  target.thrust_N = T_d.norm();
+  return target;
+}
+
+void PositionLqrController::notifyRotorFailure(int rotor) {
+  if (rotor < 0 || rotor >= rotors_) return;
+  failed_rotor_ = rotor;
+  // The failed rotor and its opposite stop (the attitude loop zeroes the pair to keep the
+  // moment balance), so only the others carry the weight.
+  const int usable = rotors_ - (opposite_[rotor] != rotor ? 2 : 1);
+  envelope_.max_thrust_N = usable * f_max_N_ * (1.0 - s_.thrust_margin);
+}
+
+void PositionLqrController::reset() {
+  integral_.setZero();
+  a_cmd_.setZero();
+  have_prev_ = false;
+  sat_vertical_ = sat_horizontal_ = false;
+  failed_rotor_ = -1;
+  envelope_.max_thrust_N = rotors_ * f_max_N_ * (1.0 - s_.thrust_margin);
+}
+
+}  // namespace so3nmpc

@@ -1,0 +1,329 @@
+// The LQR position loop: gains, signs, feed-forward, limits, anti-windup, integral action,
+// flatness feed-forward, rotor-failure mode, bad input and allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "so3nmpc/control/flatness.hpp"
+#include "so3nmpc/control/position_lqr.hpp"
+#include "so3nmpc/control/trajectories.hpp"
+#include "so3nmpc/lie/so3.hpp"
+#include "testing/alloc_counter.hpp"
+
+namespace so3nmpc {
+namespace {
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+double weight() { return firefly().mass() * kGravity; }
+
+StateEstimate state(double t, const Vec3& p, const Vec3& v = Vec3::Zero(), double yaw = 0.0) {
+  StateEstimate x;
+  x.t_s = t;
+  x.p_W = p;
+  x.v_W = v;
+  x.R_WB = so3::exp(Vec3(0, 0, yaw));
+  return x;
+}
+
+TEST(PositionLqr, DefaultGainsFromTheRiccatiSolve) {
+  PositionLqrController c(firefly());
+  const Mat3& K = c.gains();
+  // The integral gain of a chain of integrators is sqrt(q_int / r) (the (1,1) Riccati entry).
+  EXPECT_NEAR(K(0, 0), std::sqrt(4.0 / 1.0), 1e-9);
+  EXPECT_NEAR(K(2, 0), std::sqrt(9.0 / 1.0), 1e-9);
+  EXPECT_EQ(K.row(0), K.row(1));
+  EXPECT_LT((K.row(0) - axisLqrGain(PositionLqrSettings{}.xy)).norm(), 1e-15);
+  // Values quoted in the header, the config and the docs.
+  EXPECT_NEAR(K(0, 1), 8.32, 0.005);
+  EXPECT_NEAR(K(0, 2), 5.06, 0.005);
+  EXPECT_NEAR(K(2, 1), 11.91, 0.005);
+  EXPECT_NEAR(K(2, 2), 6.99, 0.005);
+  // Closed loop s^3 + K_v s^2 + K_p s + K_i is Hurwitz (Routh: K_v K_p > K_i).
+  for (int k = 0; k < 3; ++k) EXPECT_GT(K(k, 2) * K(k, 1), K(k, 0));
+}
+
+TEST(PositionLqr, HoverOnReferenceIsLevelHoverThrust) {
+  PositionLqrController c(firefly());
+  const FlatReference ref = hoverReference(Vec3(1, 2, 3), 0.7);
+  const AttitudeTarget t = c.update(state(0.0, Vec3(1, 2, 3), Vec3::Zero(), 0.7), ref);
+  EXPECT_NEAR(t.thrust_N, weight(), 1e-12);
+  EXPECT_LT((t.R_d - so3::exp(Vec3(0, 0, 0.7))).norm(), 1e-12);
+  EXPECT_LT(t.omega_d.norm(), 1e-15);
+  EXPECT_FALSE(t.free_heading);
+}
+
+TEST(PositionLqr, ErrorSignsAndFeedForward) {
+  PositionLqrController c(firefly());
+  const Mat3& K = c.gains();
+  FlatReference ref = hoverReference(Vec3::Zero());
+  // Vehicle 0.1 m to +x, moving +y at 0.2 m/s, 0.05 m low.
+  AttitudeTarget t = c.update(state(0.0, Vec3(0.1, 0.0, -0.05), Vec3(0, 0.2, 0)), ref);
+  const Vec3 a = c.lastAcceleration();
+  EXPECT_NEAR(a.x(), -K(0, 1) * 0.1, 1e-12);
+  EXPECT_NEAR(a.y(), -K(1, 2) * 0.2, 1e-12);
+  EXPECT_NEAR(a.z(), K(2, 1) * 0.05, 1e-12);
+  // The thrust axis leans back toward the reference (-x) and against the drift (-y).
+  EXPECT_LT(t.R_d.col(2).x(), 0.0);
+  EXPECT_LT(t.R_d.col(2).y(), 0.0);
+  EXPECT_NEAR(t.thrust_N, (firefly().mass() * (a + kGravity * Vec3::UnitZ())).norm(), 1e-9);
+  // On the reference, T_d = m (a_ref + g e3) exactly.
+  c.reset();
+  ref.a_W = Vec3(1.0, -0.5, 0.3);
+  t = c.update(state(0.0, Vec3::Zero()), ref);
+  const Vec3 T = firefly().mass() * (ref.a_W + kGravity * Vec3::UnitZ());
+  EXPECT_LT((t.R_d.col(2) - T.normalized()).norm(), 1e-12);
+  EXPECT_NEAR(t.thrust_N, T.norm(), 1e-12);
+}
+
+TEST(PositionLqr, FlatnessFeedForwardAlongTheSpiral) {
+  PositionLqrController c(firefly());
+  const SpiralReference spiral;
+  for (double t = 0.0; t < 10.0; t += 0.5) {
+    const FlatReference r = spiral.at(t);
+    StateEstimate x = state(t, r.p_W, r.v_W);
+    const AttitudeTarget target = c.update(x, r);
+    const FlatAttitude fa =
+        flatAttitudeFromAcceleration(firefly().mass(), r.a_W, r.j_W, r.yaw_rad, r.yaw_rate_rad_s);
+    EXPECT_LT((target.R_d - fa.R_d).norm(), 1e-12);
+    EXPECT_LT((target.omega_d - fa.omega_d).norm(), 1e-12);
+    EXPECT_GT(target.omega_d.head<2>().norm(), 0.1);
+  }
+}
+
+TEST(PositionLqr, TiltAndThrustLimits) {
+  PositionLqrSettings s;
+  s.max_tilt_rad = 30.0 * M_PI / 180.0;
+  PositionLqrController c(firefly(), s);
+  const ThrustEnvelope& env = c.envelope();
+  EXPECT_NEAR(env.max_thrust_N, 6 * 6.13 * 0.8, 1e-12);
+  EXPECT_NEAR(env.min_thrust_N, 0.25 * weight(), 1e-12);
+  FlatReference ref = hoverReference(Vec3::Zero());
+  // A large horizontal demand: tilt is capped, the vertical thrust still carries the weight.
+  ref.a_W = Vec3(30.0, 10.0, 0.0);
+  AttitudeTarget t = c.update(state(0.0, Vec3::Zero()), ref);
+  const Vec3 b3 = t.R_d.col(2);
+  EXPECT_NEAR(std::acos(b3.z()), s.max_tilt_rad, 1e-12);
+  EXPECT_NEAR(t.thrust_N * b3.z(), weight(), 1e-9);
+  EXPECT_NEAR(std::atan2(b3.y(), b3.x()), std::atan2(10.0, 30.0), 1e-12);  // direction kept
+  EXPECT_TRUE(c.horizontalSaturated());
+  EXPECT_FALSE(c.verticalSaturated());
+  // Straight up, far beyond the rotors: |T| = max.
+  c.reset();
+  ref.a_W = Vec3(0, 0, 50);
+  t = c.update(state(0.0, Vec3::Zero()), ref);
+  EXPECT_NEAR(t.thrust_N, env.max_thrust_N, 1e-12);
+  EXPECT_TRUE(c.verticalSaturated());
+  // Falling faster than gravity allows: vertical thrust at its floor, still upright.
+  c.reset();
+  ref.a_W = Vec3(0, 0, -20);
+  t = c.update(state(0.0, Vec3::Zero()), ref);
+  EXPECT_NEAR(t.thrust_N, env.min_thrust_N, 1e-12);
+  EXPECT_GT(t.R_d(2, 2), 0.999);
+  // Near the thrust ceiling the norm limit takes horizontal thrust first.
+  c.reset();
+  ref.a_W = Vec3(8.0, 0, 8.0);
+  t = c.update(state(0.0, Vec3::Zero()), ref);
+  EXPECT_NEAR(t.thrust_N, env.max_thrust_N, 1e-9);
+  EXPECT_NEAR(t.thrust_N * t.R_d(2, 2), firefly().mass() * (8.0 + kGravity), 1e-9);
+}
+
+TEST(ThrustEnvelope, ViolationNamesTheLimit) {
+  PositionLqrController c(firefly());
+  const ThrustEnvelope& env = c.envelope();
+  EXPECT_EQ(env.violation(Vec3(1, 1, 0)), "");
+  EXPECT_NE(env.violation(Vec3(0, 0, 20)).find("above the limit"), std::string::npos);
+  EXPECT_NE(env.violation(Vec3(12, 0, 0)).find("tilt"), std::string::npos);
+  EXPECT_NE(env.violation(Vec3(0, 0, -9)).find("below the minimum"), std::string::npos);
+}
+
+/// Closed loop on the per-axis double integrator the controller assumes, with an acceleration
+/// disturbance: p_ddot = a_cmd + d.
+struct PointMass {
+  Vec3 p = Vec3::Zero(), v = Vec3::Zero();
+  void step(const Vec3& a, double dt) {
+    v += a * dt;
+    p += v * dt;
+  }
+};
+
+TEST(PositionLqr, IntegralRemovesConstantDisturbance) {
+  PositionLqrController c(firefly());
+  PointMass m;
+  m.p = Vec3(0, 0, 1);
+  const Vec3 d(0.3, -0.2, -0.8);  // e.g. wind and a 8 % heavier vehicle
+  const FlatReference ref = hoverReference(Vec3(0, 0, 1));
+  const double dt = 0.01;
+  for (int k = 0; k < 6000; ++k) {
+    c.update(state(k * dt, m.p, m.v), ref);
+    m.step(c.lastAcceleration() + d, dt);
+  }
+  EXPECT_LT((m.p - Vec3(0, 0, 1)).norm(), 2e-3);
+  // At rest a_cmd = -d, i.e. K_int * integral = d.
+  const Vec3 Ki = c.gains().col(0);
+  EXPECT_LT((Ki.cwiseProduct(c.integral()) - d).norm(), 5e-3);
+}
+
+/// Overshoot of an 8 m step in x under a 20 deg tilt limit, and whether the integral stayed
+/// frozen on every step after a saturated one.
+double stepOvershoot(const PositionLqrSettings& s, int* saturated_steps, bool* froze,
+                     double* final_error) {
+  PositionLqrController c(firefly(), s);
+  PointMass m;
+  const FlatReference ref = hoverReference(Vec3(8, 0, 0));
+  const double dt = 0.01;
+  double overshoot = 0.0;
+  *saturated_steps = 0;
+  *froze = true;
+  for (int k = 0; k < 3000; ++k) {
+    const Vec3 before = c.integral();
+    const bool was_saturated = c.horizontalSaturated();
+    c.update(state(k * dt, m.p, m.v), ref);
+    if (was_saturated) {
+      ++*saturated_steps;
+      *froze = *froze && c.integral().x() == before.x();
+    }
+    m.step(c.lastAcceleration(), dt);
+    overshoot = std::max(overshoot, m.p.x() - 8.0);
+  }
+  *final_error = std::abs(m.p.x() - 8.0);
+  return overshoot;
+}
+
+TEST(PositionLqr, AntiWindupFreezesAndClampsTheIntegral) {
+  PositionLqrSettings s;
+  s.max_tilt_rad = 20.0 * M_PI / 180.0;
+  int saturated = 0;
+  bool froze = false;
+  double final_error = 0.0;
+  const double with_integral = stepOvershoot(s, &saturated, &froze, &final_error);
+  EXPECT_GT(saturated, 50);
+  EXPECT_TRUE(froze);
+  EXPECT_LT(final_error, 1e-2);
+  // Reference: the same gains with the integral never charging. The saturated PD part
+  // overshoots by itself (braking is tilt-limited too); the integral must add little to that.
+  PositionLqrSettings no_int = s;
+  no_int.integral_band_m = 1e-12;
+  const double without_integral = stepOvershoot(no_int, &saturated, &froze, &final_error);
+  EXPECT_LT(with_integral, without_integral + 0.05)
+      << "with integral " << with_integral << " m, without " << without_integral << " m";
+  // Clamp: a persistent error that is never saturated still cannot grow the integral's share
+  // beyond max_integral_accel.
+  PositionLqrController c2(firefly());
+  for (int k = 0; k < 2000; ++k) c2.update(state(k * 0.01, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c2.gains()(0, 0) * std::abs(c2.integral().x()), 2.0, 1e-12);
+  // Nor is an error outside the band.
+  PositionLqrController c4(firefly());
+  for (int k = 0; k < 100; ++k) c4.update(state(k * 0.01, Vec3(0.6, 0, 0.4)), hoverReference(Vec3::Zero()));
+  EXPECT_EQ(c4.integral().x(), 0.0);
+  EXPECT_NEAR(c4.integral().z(), 0.4 * 0.99, 1e-12);
+  // Gaps are not integrated.
+  PositionLqrController c3(firefly());
+  c3.update(state(0.0, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
+  c3.update(state(5.0, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_EQ(c3.integral().x(), 0.0);
+}
+
+TEST(PositionLqr, RotorFailureFreesHeadingAndLowersThrustLimit) {
+  PositionLqrController c(firefly());
+  FlatReference ref = hoverReference(Vec3(0, 0, 2), 1.0);
+  ref.yaw_rate_rad_s = 0.5;
+  c.notifyRotorFailure(0);
+  EXPECT_TRUE(c.headingFree());
+  EXPECT_NEAR(c.envelope().max_thrust_N, 4 * 6.13 * 0.8, 1e-12);
+  // The vehicle spins at heading -1.0: R_d follows it, not the reference's 1.0.
+  StateEstimate x = state(0.0, Vec3(0.2, 0, 2), Vec3::Zero(), -1.0);
+  x.omega_B = Vec3(0, 0, 3.0);
+  const AttitudeTarget t = c.update(x, ref);
+  EXPECT_TRUE(t.free_heading);
+  // desiredAttitude puts b2d normal to the heading vector [cos psi, sin psi, 0].
+  auto headingOf = [](const Mat3& R_d, double psi) {
+    return R_d.col(1).dot(Vec3(std::cos(psi), std::sin(psi), 0.0));
+  };
+  EXPECT_NEAR(headingOf(t.R_d, -1.0), 0.0, 1e-12);
+  EXPECT_GT(std::abs(headingOf(t.R_d, 1.0)), 0.5);
+  EXPECT_NEAR(t.omega_d.z(), 0.0, 1e-12);
+  // Position still held: leans back toward -x.
+  EXPECT_LT(t.R_d.col(2).x(), 0.0);
+  c.reset();
+  EXPECT_FALSE(c.headingFree());
+  EXPECT_NEAR(c.envelope().max_thrust_N, 6 * 6.13 * 0.8, 1e-12);
+  EXPECT_NEAR(headingOf(c.update(x, ref).R_d, 1.0), 0.0, 1e-12);
+  c.notifyRotorFailure(17);  // not a rotor: ignored
+  EXPECT_FALSE(c.headingFree());
+}
+
+TEST(PositionLqr, OmegaFeedForwardIsBoundedByGyroRange) {
+  PositionLqrController c(firefly());
+  FlatReference ref = hoverReference(Vec3::Zero());
+  ref.j_W = Vec3(1e5, 0, 0);
+  const AttitudeTarget t = c.update(state(0.0, Vec3::Zero()), ref);
+  EXPECT_NEAR(t.omega_d.y(), firefly().params().omega_max_rad_s.y(), 1e-12);
+}
+
+TEST(PositionLqr, NonFiniteInputGivesSafeTarget) {
+  PositionLqrController c(firefly());
+  c.update(state(0.0, Vec3(0.1, 0, 0)), hoverReference(Vec3::Zero()));
+  c.update(state(0.01, Vec3(0.1, 0, 0)), hoverReference(Vec3::Zero()));
+  const Vec3 integral = c.integral();
+  StateEstimate bad = state(0.02, Vec3(std::nan(""), 0, 0), Vec3::Zero(), 0.4);
+  AttitudeTarget t = c.update(bad, hoverReference(Vec3::Zero()));
+  EXPECT_TRUE(so3::isRotation(t.R_d));
+  EXPECT_NEAR(t.R_d(2, 2), 1.0, 1e-12);
+  EXPECT_NEAR(so3::heading(t.R_d), 0.4, 1e-12);
+  EXPECT_NEAR(t.thrust_N, weight(), 1e-12);
+  EXPECT_TRUE(t.omega_d.allFinite());
+  FlatReference bad_ref = hoverReference(Vec3::Zero());
+  bad_ref.j_W.z() = INFINITY;
+  t = c.update(state(0.03, Vec3::Zero()), bad_ref);
+  EXPECT_NEAR(t.thrust_N, weight(), 1e-12);
+  EXPECT_EQ(c.integral(), integral);
+}
+
+TEST(PositionLqr, RejectsBadSettings) {
+  auto expectError = [](PositionLqrSettings s, const std::string& fragment) {
+    try {
+      PositionLqrController c(firefly(), s);
+      ADD_FAILURE() << "expected std::invalid_argument with '" << fragment << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  PositionLqrSettings s;
+  s.xy.q_int = 0.0;
+  expectError(s, "xy.q_int");
+  s = {};
+  s.z.r = -1.0;
+  expectError(s, "z.r");
+  s = {};
+  s.max_tilt_rad = 2.0;
+  expectError(s, "max_tilt_rad");
+  s = {};
+  s.thrust_margin = 0.7;  // 6 x 6.13 x 0.3 = 11 N < 15.1 N weight
+  expectError(s, "not more than the weight");
+  s = {};
+  s.min_thrust_fraction = 1.5;
+  expectError(s, "min_thrust_fraction");
+}
+
+TEST(PositionLqr, UpdateIsAllocationFree) {
+  PositionLqrController c(firefly());
+  const SpiralReference spiral;
+  double sink = 0.0;
+  testing::AllocationGuard guard;
+  for (int k = 0; k < 1000; ++k) {
+    const FlatReference r = spiral.at(0.01 * k);
+    sink += c.update(state(0.01 * k, r.p_W + Vec3(0.1, 0, 0), r.v_W), r).thrust_N;
+    if (k == 500) c.notifyRotorFailure(2);
+  }
+  c.reset();
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace
+}  // namespace so3nmpc
