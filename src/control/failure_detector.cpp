@@ -1,5 +1,6 @@
 #include "so3nmpc/control/failure_detector.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -19,6 +20,8 @@ std::string validate(const FailureDetectorSettings& s) {
     e << "hold_time_s must be >= 0, got " << s.hold_time_s;
   else if (!(std::isfinite(s.max_dt_s) && s.max_dt_s > 0.0))
     e << "max_dt_s must be positive, got " << s.max_dt_s;
+  else if (!(std::isfinite(s.warmup_s) && s.warmup_s >= 0.0))
+    e << "warmup_s must be >= 0, got " << s.warmup_s;
   return e.str();
 }
 
@@ -70,6 +73,7 @@ int RotorFailureDetector::update(const StateEstimate& x, const RotorVec& thrust_
     if (failed_ >= 0) f_model_(failed_) = 0.0;
     r_filt_.setZero();
     candidate_ = -1;
+    t_start_ = x.t_s;
   } else {
     // Mean delivered thrust over the interval with the command held: for f_dot = (c - f)/tau,
     // f(s) = c + (f0 - c) e^(-s/tau) with mean c + (f0 - c) (tau/dt) (1 - e^(-dt/tau)).
@@ -117,7 +121,7 @@ void RotorFailureDetector::evaluate(double t_s) {
     }
   }
   if (failed_ >= 0) return;
-  if (best < 0 || best_fit < s_.min_fit) {
+  if (best < 0 || best_fit < s_.min_fit || t_s - t_start_ < s_.warmup_s) {
     candidate_ = -1;
     return;
   }

@@ -1,5 +1,6 @@
 #include "so3nmpc/control/flatness.hpp"
 
+#include <Eigen/Geometry>
 #include <cmath>
 
 #include "so3nmpc/lie/so3.hpp"

@@ -18,13 +18,16 @@ void expMap(const Vec3& phi, ExpMethod method, Mat3* E, std::array<Mat3, 3>* dE)
   const Mat3 K2 = K * K;
   *E = Mat3::Identity() + K + 0.5 * K2 + (1.0 / 6.0) * (K * K2);
   if (dE) {
-    // Product rule on each power of K; G = dK/dphi_k = e_k^.
+    // Product rule on K + K^2/2 + K^3/6 with G = dK/dphi_k = e_k^, simplified with
+    // G K + K G = e_k phi^T + phi e_k^T - 2 phi_k I and K G K = -phi_k K:
+    //   dE/dphi_k = (1 - t^2/6) G - (phi_k/3) K + (e_k phi^T + phi e_k^T)/2 - phi_k I.
+    const double t2 = phi.squaredNorm();
     for (int k = 0; k < 3; ++k) {
-      const Mat3 G = so3::hat(Vec3::Unit(k));
-      const Mat3 GK = G * K;
-      const Mat3 KG = K * G;
-      (*dE)[static_cast<std::size_t>(k)] =
-          G + 0.5 * (GK + KG) + (1.0 / 6.0) * (GK * K + K * GK + K * KG);
+      Mat3 D = (1.0 - t2 / 6.0) * so3::hat(Vec3::Unit(k)) - (phi(k) / 3.0) * K;
+      D.row(k) += 0.5 * phi.transpose();
+      D.col(k) += 0.5 * phi;
+      D.diagonal().array() -= phi(k);
+      (*dE)[static_cast<std::size_t>(k)] = D;
     }
   }
 }

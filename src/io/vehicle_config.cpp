@@ -65,7 +65,9 @@ std::string show(const YAML::Node& n) {
   if (n.IsNull()) return "an empty value";
   if (n.IsScalar()) return (n.Tag() == "!" ? "the string '" : "'") + n.Scalar() + "'";
   YAML::Emitter e;
-  e << YAML::Flow << n;
+  e.SetSeqFormat(YAML::Flow);
+  e.SetMapFormat(YAML::Flow);
+  e << n;
   std::string s = e.c_str();
   if (s.size() > 60) s = s.substr(0, 57) + "...";
   return (n.IsSequence() ? "the list " : "the map ") + s;

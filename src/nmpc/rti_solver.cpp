@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
@@ -21,16 +22,6 @@ using ConstraintJdx =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, ocp::kMaxNodeConstraints, kMaxNdx>;
 /// ndx x 12 and ndx x n products of the tangent-space dynamics.
 using DiffTimesA = Eigen::Matrix<double, Eigen::Dynamic, ocp::kNx, 0, kMaxNdx, ocp::kNx>;
-
-qp::OcpQpDims makeDims(const ocp::AttitudeOcp& ocp) {
-  qp::OcpQpDims d;
-  d.N = ocp.N();
-  d.nx = ocp.ndx();
-  d.nu = ocp.nu();
-  d.ng.resize(static_cast<std::size_t>(ocp.N() + 1));
-  for (int k = 0; k <= ocp.N(); ++k) d.ng[static_cast<std::size_t>(k)] = ocp.constraintCount(k);
-  return d;
-}
 
 RtiSettings checked(const RtiSettings& s) {
   const std::string err = validate(s);
@@ -54,9 +45,28 @@ bool usableQpStatus(qp::QpStatus s) {
   return s == qp::QpStatus::kSolved || s == qp::QpStatus::kIterationLimit;
 }
 
+std::unique_ptr<qp::OcpQpSolver> nonNull(std::unique_ptr<qp::OcpQpSolver> p) {
+  if (!p) throw std::invalid_argument("RtiSolver: the QP solver must not be null");
+  return p;
+}
+
 }  // namespace
 
+qp::OcpQpDims RtiSolver::qpDims(const ocp::AttitudeOcp& ocp) {
+  qp::OcpQpDims d;
+  d.N = ocp.N();
+  d.nx = ocp.ndx();
+  d.nu = ocp.nu();
+  d.ng.resize(static_cast<std::size_t>(ocp.N() + 1));
+  for (int k = 0; k <= ocp.N(); ++k) d.ng[static_cast<std::size_t>(k)] = ocp.constraintCount(k);
+  return d;
+}
+
 RtiSolver::RtiSolver(const ocp::AttitudeOcp& ocp, const RtiSettings& s)
+    : RtiSolver(ocp, s, makeSolver(checked(s).qp_solver, qpDims(ocp))) {}
+
+RtiSolver::RtiSolver(const ocp::AttitudeOcp& ocp, const RtiSettings& s,
+                     std::unique_ptr<qp::OcpQpSolver> qp_solver)
     : ocp_(&ocp),
       space_(&ocp.stateSpace()),
       settings_(checked(s)),
@@ -66,10 +76,10 @@ RtiSolver::RtiSolver(const ocp::AttitudeOcp& ocp, const RtiSettings& s)
       params_(static_cast<std::size_t>(N_ + 1), ocp.hoverParams(ocp.vehicle().mass() * kGravity)),
       x_(static_cast<std::size_t>(N_ + 1), Vec12::Zero()),
       u_(static_cast<std::size_t>(N_), RotorVec::Zero(ocp.nu())),
-      dims_(makeDims(ocp)),
+      dims_(qpDims(ocp)),
       qp_(dims_),
       sol_(dims_),
-      qp_solver_(makeSolver(s.qp_solver, dims_)),
+      qp_solver_(nonNull(std::move(qp_solver))),
       last_good_u0_(RotorVec::Zero(ocp.nu())),
       dx0_(ocp::TangentVec::Zero(ocp.ndx())) {}
 

@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -40,6 +38,7 @@ void checkSettings(const RiccatiSettings& s) {
   if (!(s.warm_start_floor > 0.0)) fail("warm_start_floor", s.warm_start_floor);
   if (!(s.slack_tolerance >= 0.0)) fail("slack_tolerance", s.slack_tolerance);
   if (!(s.divergence_multiplier > 0.0)) fail("divergence_multiplier", s.divergence_multiplier);
+  if (!(s.precision_floor_factor >= 1.0)) fail("precision_floor_factor", s.precision_floor_factor);
 }
 
 /// Which inequalities exist for this data: finite bounds, slacks only on soft rows.
@@ -195,7 +194,6 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
   int it = 0;
   for (;; ++it) {
     const detail::RiccatiNewton::Measures m = nt.evaluate(qp);
-    if (std::getenv("RDBG")) std::fprintf(stderr, "it %d stat %.3e feas %.3e mu %.3e maxc %.3e maxlam %.3e\n", it, m.stationarity, m.feasibility, m.mu, m.max_comp, m.max_lam);
     if (!m.finite || m.max_lam > settings_.divergence_multiplier) {
       // Diverging multipliers: the hard constraints admit no point. Hand back the (finite,
       // bound-respecting) cold starting point rather than a blown-up iterate.
@@ -205,17 +203,26 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
     }
     // The stationarity tolerance scales with the multipliers: its rounding floor grows with them.
     const double dual_scale = std::max(ws.gradient_scale, m.max_lam);
-    if (m.stationarity <= settings_.tol_stationarity * dual_scale &&
-        m.feasibility <= settings_.tol_feasibility &&
-        m.max_comp <= settings_.tol_complementarity) {
+    auto converged = [&](double factor) {
+      return m.stationarity <= factor * settings_.tol_stationarity * dual_scale &&
+             m.feasibility <= factor * settings_.tol_feasibility &&
+             m.max_comp <= factor * settings_.tol_complementarity;
+    };
+    if (converged(1.0)) {
       status = QpStatus::kSolved;
       break;
     }
     if (it == settings_.max_iterations) break;
     if (!nt.factorize(qp)) {
       // At the start: R_k + B'P B not positive definite, i.e. R is not PD (bad data). Later:
-      // the barrier terms have exhausted double precision; the iterate is the best there is.
-      status = it == 0 ? QpStatus::kInvalidInput : QpStatus::kIterationLimit;
+      // barrier weights near 1e16 have exhausted double precision; the iterate is the best there
+      // is and counts as solved within precision_floor_factor times the tolerances.
+      if (it == 0) {
+        status = QpStatus::kInvalidInput;
+      } else {
+        status = converged(settings_.precision_floor_factor) ? QpStatus::kSolved
+                                                            : QpStatus::kIterationLimit;
+      }
       break;
     }
 
@@ -240,7 +247,6 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
     }
     nt.solve(qp);
     const double alpha = std::min(1.0, settings_.step_fraction * nt.maxStep());
-    if (std::getenv("RDBG")) std::fprintf(stderr, "   alpha_aff %.3e sigma %.3e alpha %.3e\n", alpha_aff, ratio*ratio*ratio, alpha);
     takeStep(alpha, &nt);
   }
 

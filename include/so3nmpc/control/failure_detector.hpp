@@ -34,6 +34,10 @@ struct FailureDetectorSettings {
   double hold_time_s = 0.02;
   /// A longer gap between samples restarts the differencing [s].
   double max_dt_s = 0.05;
+  /// No decision for this long after a (re)start [s]: the motors' real thrusts are unknown
+  /// then (the model starts them at the command) and the filter has not settled; five
+  /// motor-down time constants make the start-up error e^-5 of its size.
+  double warmup_s = 0.15;
   /// Predict delivered thrust through the motors' lag (false: thrust = command).
   bool model_motor_lag = true;
 };
@@ -77,6 +81,7 @@ class RotorFailureDetector {
 
   bool have_prev_ = false;
   double t_prev_ = 0.0;
+  double t_start_ = 0.0;  ///< time of the last (re)start
   Vec3 omega_prev_ = Vec3::Zero();
   RotorVec f_model_, f_cmd_;
   Vec3 r_filt_ = Vec3::Zero();

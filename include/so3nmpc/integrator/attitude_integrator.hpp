@@ -19,8 +19,8 @@ class AttitudeIntegrator {
   /// A temporary vehicle would dangle.
   AttitudeIntegrator(const Vehicle&& vehicle, IntegratorSettings s = {}) = delete;
 
-  /// One interval of length h [s] with thrusts f held constant. A and B are optional.
-  /// Allocation-free. Returns false, and writes x_next = x, A = I, B = 0, when f does not have
+  /// One interval of length h [s] with thrusts f held constant. A and B are optional; x_next
+  /// may alias x. Allocation-free. Returns false, and writes x_next = x, A = I, B = 0, when f does not have
   /// vehicle().rotorCount() entries or x, f or h is not finite; true otherwise.
   bool step(const Vec12& x, const RotorVec& f, double h, Vec12* x_next, Mat12* A = nullptr,
             Mat12xU* B = nullptr) const;

@@ -31,7 +31,14 @@ class RtiSolver {
   /// Keeps a pointer to `ocp`, which must outlive the solver. Sizes every workspace. Throws
   /// std::invalid_argument naming the bad field of `s` (or the unknown QP solver name).
   RtiSolver(const ocp::AttitudeOcp& ocp, const RtiSettings& s);
+  /// As above with a caller-made QP solver (settings.qp_solver is ignored). It must have been
+  /// built for qpDims(ocp); throws std::invalid_argument if it is null.
+  RtiSolver(const ocp::AttitudeOcp& ocp, const RtiSettings& s,
+            std::unique_ptr<qp::OcpQpSolver> qp_solver);
   RtiSolver(const ocp::AttitudeOcp&& ocp, const RtiSettings& s) = delete;
+
+  /// Layout of the QP this solver builds for `ocp`: nx = ndx, nu = rotors, ng = constraint rows.
+  static qp::OcpQpDims qpDims(const ocp::AttitudeOcp& ocp);
   ~RtiSolver();
   RtiSolver(const RtiSolver&) = delete;
   RtiSolver& operator=(const RtiSolver&) = delete;

@@ -33,6 +33,9 @@ struct RiccatiSettings {
   /// A multiplier above this means the hard rows are infeasible (the IPM's multipliers diverge
   /// on an empty feasible set); the solve stops with kInfeasible.
   double divergence_multiplier = 1e12;
+  /// When the Newton matrix stops being numerically positive definite (barrier weights beyond
+  /// double precision) the iterate is accepted as solved if it meets the tolerances times this.
+  double precision_floor_factor = 100.0;
 };
 
 /// Riccati-based interior-point OcpQp solver. Allocates only in the constructor.

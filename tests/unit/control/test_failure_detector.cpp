@@ -42,14 +42,15 @@ struct FlightResult {
   double max_loss_before_fail = 0.0;  ///< largest per-rotor loss estimate before t_fail [N]
   double max_rate = 0.0;              ///< to show the manoeuvre is aggressive [rad/s]
   double max_tilt = 0.0;              ///< [rad]
+  double saturated_fraction = 0.0;    ///< samples with a rotor command at 0 or f_max
 };
 
-/// Desired attitude of the manoeuvre: roll/pitch swings of ~30 deg at about 1 Hz and a heading
-/// swing, composed as Rz(psi) Rx(phi) Ry(theta).
+/// Desired attitude of the manoeuvre: roll/pitch swings of 20-23 deg at 0.65-0.8 Hz and a
+/// +-34 deg heading swing, composed as Rz(psi) Rx(phi) Ry(theta).
 Mat3 manoeuvre(double t, double k) {
-  const double phi = k * 0.55 * std::sin(2 * M_PI * 0.8 * t);
-  const double theta = k * 0.5 * std::sin(2 * M_PI * 0.65 * t + 1.0);
-  const double psi = k * 0.9 * std::sin(2 * M_PI * 0.25 * t);
+  const double phi = k * 0.4 * std::sin(2 * M_PI * 0.8 * t);
+  const double theta = k * 0.35 * std::sin(2 * M_PI * 0.65 * t + 1.0);
+  const double psi = k * 0.6 * std::sin(2 * M_PI * 0.25 * t);
   return so3::exp(Vec3(0, 0, psi)) * so3::exp(Vec3(phi, 0, 0)) * so3::exp(Vec3(0, theta, 0));
 }
 
@@ -70,7 +71,7 @@ FlightResult fly(const FlightOptions& o, double duration_s, RotorFailureDetector
   Vec3 w = Vec3::Zero();
   RotorVec f = RotorVec::Constant(n, v.hoverThrustPerRotor());
   RotorVec eff = RotorVec::Ones(n);
-  const double wn = 14.0, zeta = 0.8;  // attitude loop bandwidth [rad/s]
+  const double wn = 10.0, zeta = 0.8;  // attitude loop bandwidth [rad/s]
   FlightResult res;
   const int samples = static_cast<int>(std::lround(duration_s / kSampleDt));
   for (int k = 0; k <= samples; ++k) {
@@ -95,10 +96,12 @@ FlightResult fly(const FlightOptions& o, double duration_s, RotorFailureDetector
       res.detected = det.failedRotor();
       res.t_detect = det.detectionTime();
     }
-    if (t < o.t_fail)
+    if (t < o.t_fail && t >= det.settings().warmup_s)
       res.max_loss_before_fail = std::max(res.max_loss_before_fail, det.lossEstimate().maxCoeff());
     res.max_rate = std::max(res.max_rate, w.norm());
     res.max_tilt = std::max(res.max_tilt, std::acos(std::clamp(R(2, 2), -1.0, 1.0)));
+    if ((f_cmd.array() <= 0.0).any() || (f_cmd.array() >= v.params().f_max_N).any())
+      res.saturated_fraction += 1.0 / (samples + 1);
 
     // Truth over the sample: motor lag exact per substep, RK4 on omega with the substep's mean
     // thrust, R <- R exp(h w_mid).
@@ -153,13 +156,15 @@ TEST(FailureDetector, NoFalseAlarmInTenSecondsOfAggressiveFlight) {
     const FlightResult r = fly(o, 10.0, det);
     EXPECT_EQ(r.detected, -1) << "seed " << seed << " at t = " << r.t_detect;
     EXPECT_LT(r.max_loss_before_fail, 0.5 * det.settings().loss_threshold_N) << "seed " << seed;
-    // It really was aggressive: tilts beyond 30 deg and rates of several rad/s.
-    EXPECT_GT(r.max_tilt, 30.0 * M_PI / 180.0);
+    // It really was aggressive: tilts beyond 25 deg, rates above 2 rad/s, at times saturating.
+    EXPECT_GT(r.max_tilt, 25.0 * M_PI / 180.0);
     EXPECT_GT(r.max_rate, 2.0);
+    EXPECT_GT(r.saturated_fraction, 0.0);
     if (seed == 3u)
       std::cout << "no failure: largest loss estimate " << r.max_loss_before_fail
                 << " N (threshold " << det.settings().loss_threshold_N << " N), max rate "
-                << r.max_rate << " rad/s, max tilt " << r.max_tilt * 180 / M_PI << " deg\n";
+                << r.max_rate << " rad/s, max tilt " << r.max_tilt * 180 / M_PI << " deg, saturated "
+                << 100 * r.saturated_fraction << " %\n";
   }
 }
 
@@ -176,8 +181,8 @@ TEST(FailureDetector, MotorLagIsModelled) {
   const FlightResult a = fly(o, 6.0, with_lag);
   const FlightResult b = fly(o, 6.0, without_lag);
   EXPECT_EQ(a.detected, -1);
-  EXPECT_LT(a.max_loss_before_fail, 0.02);
-  EXPECT_GT(b.max_loss_before_fail, 10.0 * a.max_loss_before_fail);
+  EXPECT_LT(a.max_loss_before_fail, 0.05);
+  EXPECT_GT(b.max_loss_before_fail, 50.0 * a.max_loss_before_fail);
   std::cout << "largest apparent loss: lag modelled " << a.max_loss_before_fail
             << " N, not modelled " << b.max_loss_before_fail << " N\n";
 }

@@ -104,7 +104,7 @@ TEST(AttitudeIntegrator, ZeroStepIsTheIdentity) {
 }
 
 TEST(AttitudeIntegrator, OptionalOutputsAreIndependent) {
-  // Asking for A only, B only, or neither must not change what is returned.
+  // Asking for A only, B only, or neither must not change what is returned; x_next may alias x.
   const Vehicle v(fireflyParams());
   const RotorVec f = RotorVec::LinSpaced(6, 0.5, 5.5);
   for (const IntegratorSettings& s : kAll) {
@@ -121,6 +121,9 @@ TEST(AttitudeIntegrator, OptionalOutputsAreIndependent) {
     EXPECT_EQ(y_b, y_none);
     EXPECT_EQ(A_all, A_only);
     EXPECT_EQ(B_all, B_only);
+    Vec12 z = someState();  // in-place update, as a rollout loop writes it
+    ASSERT_TRUE(I.step(z, f, 4e-3, &z));
+    EXPECT_EQ(z, y_none);
   }
 }
 

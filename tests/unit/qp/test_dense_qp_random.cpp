@@ -74,7 +74,8 @@ struct BruteForce {
 };
 
 /// The optimum of a strictly convex QP is the best primal-feasible solution of the equality QP
-/// over all sets of active constraint sides (at most nv of them, equalities always included).
+/// over all sets of linearly independent active constraint sides (an optimum always has such
+/// an active set, dependent equalities included, by Carathéodory).
 BruteForce bruteForce(const DenseQp& qp) {
   struct Side {
     Eigen::RowVectorXd a;
@@ -82,7 +83,6 @@ BruteForce bruteForce(const DenseQp& qp) {
   };
   const int nv = qp.nv();
   std::vector<std::vector<Side>> options;  // per constraint: its possible sides
-  std::vector<bool> must;
   for (int k = 0; k < nv + qp.nc(); ++k) {
     const bool bound = k < nv;
     Eigen::RowVectorXd a = bound ? Eigen::RowVectorXd::Unit(nv, k) : Eigen::RowVectorXd(qp.A.row(k - nv));
@@ -91,7 +91,6 @@ BruteForce bruteForce(const DenseQp& qp) {
     std::vector<Side> s;
     if (lo > -kInf) s.push_back({a, lo});
     if (hi < kInf && hi != lo) s.push_back({a, hi});
-    must.push_back(lo == hi);
     options.push_back(s);
   }
   BruteForce best;
@@ -100,13 +99,11 @@ BruteForce bruteForce(const DenseQp& qp) {
   std::vector<const Side*> active;
   while (true) {
     active.clear();
-    bool ok = true;
-    for (int k = 0; k < m && ok; ++k) {
+    for (int k = 0; k < m; ++k) {
       if (choice[k] > 0) active.push_back(&options[k][choice[k] - 1]);
-      if (must[k] && choice[k] == 0) ok = false;
     }
     const int q = static_cast<int>(active.size());
-    if (ok && q <= nv) {
+    if (q <= nv) {
       Eigen::MatrixXd K = Eigen::MatrixXd::Zero(nv + q, nv + q);
       Eigen::VectorXd rhs = Eigen::VectorXd::Zero(nv + q);
       K.topLeftCorner(nv, nv) = qp.H;
