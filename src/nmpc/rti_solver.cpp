@@ -122,6 +122,14 @@ bool RtiSolver::initialize(const Vec12& x, const RotorVec& u) {
 
 void RtiSolver::resetWarmStart() { qp_solver_->resetWarmStart(); }
 
+void RtiSolver::reset() {
+  initialized_ = false;
+  prepared_ = false;
+  needs_shift_ = false;
+  have_good_u0_ = false;
+  qp_solver_->resetWarmStart();
+}
+
 void RtiSolver::shift(int m) {
   m = std::clamp(m, 0, N_);
   if (m == 0) return;
@@ -215,7 +223,7 @@ bool RtiSolver::linearize() {
     const int ng = dims_.ng[kk];
     if (ng > 0) {
       ocp_->constraints(k, xk, &g, &G);
-      ocp_->constraintBounds(k, &cb);
+      ocp_->constraintBounds(k, p, &cb);
       if (euclid) {
         qp_.C[kk] = G;
       } else {
@@ -422,10 +430,12 @@ double RtiSolver::objective() const {
   double c = 0.0;
   for (int k = 0; k < N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
-    c += ocp_->stageCost(params_[kk], x_[kk], u_[kk]) + ocp_->constraintPenalty(k, x_[kk]);
+    c += ocp_->stageCost(params_[kk], x_[kk], u_[kk]) +
+         ocp_->constraintPenalty(k, params_[kk], x_[kk]);
   }
   const std::size_t nn = static_cast<std::size_t>(N_);
-  return c + ocp_->terminalCost(params_[nn], x_[nn]) + ocp_->constraintPenalty(N_, x_[nn]);
+  return c + ocp_->terminalCost(params_[nn], x_[nn]) +
+         ocp_->constraintPenalty(N_, params_[nn], x_[nn]);
 }
 
 double RtiSolver::maxDefect() const {

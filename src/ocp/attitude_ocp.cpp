@@ -57,6 +57,7 @@ NodeParams AttitudeOcp::hoverParams(double thrust_N) const {
   p.u_ss = RotorVec::Constant(nu_, thrust_N / nu_);
   p.f_min = vehicle_->fMin();
   p.f_max = vehicle_->fMax();
+  p.cone_cos_min = std::cos(settings_.cone_angle_rad);
   return p;
 }
 
@@ -66,6 +67,7 @@ bool AttitudeOcp::isUsable(const NodeParams& p) const {
     return false;
   }
   if (!p.u_ss.allFinite() || !p.f_min.allFinite() || !p.f_max.allFinite()) return false;
+  if (!(p.cone_cos_min >= -1.0 && p.cone_cos_min <= 1.0)) return false;
   return (p.f_min.array() <= p.f_max.array()).all();
 }
 
@@ -137,7 +139,7 @@ void AttitudeOcp::constraints(int k, const Vec12& x, ConstraintVec* g, Constrain
   }
 }
 
-void AttitudeOcp::constraintBounds(int k, ConstraintBounds* b) const {
+void AttitudeOcp::constraintBounds(int k, const NodeParams& p, ConstraintBounds* b) const {
   const int n = constraintCount(k);
   b->lower.resize(n);
   b->upper.resize(n);
@@ -152,7 +154,7 @@ void AttitudeOcp::constraintBounds(int k, ConstraintBounds* b) const {
     row = 3;
   }
   if (k == N() && settings_.terminal_cone) {
-    b->lower(row) = std::cos(settings_.cone_angle_rad);
+    b->lower(row) = p.cone_cos_min;
     b->upper(row) = kInf;
     b->l1(row) = settings_.cone_penalty.l1;
     b->l2(row) = settings_.cone_penalty.l2;
@@ -171,11 +173,11 @@ double AttitudeOcp::terminalCost(const NodeParams& p, const Vec12& x) const {
   return r.squaredNorm();
 }
 
-double AttitudeOcp::constraintPenalty(int k, const Vec12& x) const {
+double AttitudeOcp::constraintPenalty(int k, const NodeParams& p, const Vec12& x) const {
   ConstraintVec g;
   constraints(k, x, &g);
   ConstraintBounds b;
-  constraintBounds(k, &b);
+  constraintBounds(k, p, &b);
   double sum = 0.0;
   for (int i = 0; i < g.size(); ++i) {
     const double s = std::max({0.0, b.lower(i) - g(i), g(i) - b.upper(i)});

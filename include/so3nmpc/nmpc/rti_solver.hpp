@@ -70,6 +70,9 @@ class RtiSolver {
 
   /// Forgets the QP warm start.
   void resetWarmStart();
+  /// Forgets the iterate, the last good command and the warm start: the next feedback()
+  /// initializes from its measurement.
+  void reset();
 
   const RtiResult& lastResult() const { return result_; }
   /// The iterate: states x_0..x_N and thrusts u_0..u_{N-1}.

@@ -5,7 +5,8 @@
 //   s.t. x_0 = x_hat,  x_{k+1} = Phi(x_k, u_k, T_h/N)         (Crouch-Grossman, or RK4)
 //        f_min <= u_k <= f_max                                  (hard, k < N)
 //        -omega_max <= omega_k <= omega_max                     (soft, k = 1..N)
-//        b3(x_N)^T e3 >= cos(theta)                             (soft, terminal cone)
+//        b3(x_N)^T e3 >= cos(theta)                             (soft, terminal cone; the
+//                                                               bound is a node parameter)
 //
 // with the least-squares residuals (all weights diagonal, sqrt taken entry-wise)
 //   r_k = [ sqrt(Q_R) e_R ; sqrt(Q_omega) e_omega ; sqrt(Q_T) (sum f - |T_d|) ; sqrt(R_U) (f - U_ss) ]
@@ -79,10 +80,10 @@ class AttitudeOcp {
   int constraintCount(int k) const;
 
   /// Hover parameters for thrust |T_d| = thrust_N: R_d = I, omega_d = 0, U_ss = |T_d|/n,
-  /// the vehicle's thrust bounds.
+  /// the vehicle's thrust bounds, the cone bound cos(cone_angle_rad).
   NodeParams hoverParams(double thrust_N) const;
   /// True when p can be used: finite, R_d a rotation, bounds of the right size with
-  /// f_min <= f_max. Allocation-free (the control path calls it).
+  /// f_min <= f_max, cone_cos_min in [-1, 1]. Allocation-free (the control path calls it).
   bool isUsable(const NodeParams& p) const;
 
   /// One interval of the dynamics with its sensitivities A = dx+/dx, B = dx+/du (optional).
@@ -100,14 +101,14 @@ class AttitudeOcp {
   /// Constraint functions at node k: g = [omega (3 rows, if enabled); b3^T e3 (at k = N, if
   /// enabled)] and their Jacobian. Sized constraintCount(k).
   void constraints(int k, const Vec12& x, ConstraintVec* g, ConstraintJx* G = nullptr) const;
-  /// Bounds and penalties of those rows.
-  void constraintBounds(int k, ConstraintBounds* b) const;
+  /// Bounds and penalties of those rows (the cone bound comes from p).
+  void constraintBounds(int k, const NodeParams& p, ConstraintBounds* b) const;
 
   /// |r_k|^2 and |r_N|^2 (the cost of a node without the penalties).
   double stageCost(const NodeParams& p, const Vec12& x, const RotorVec& u) const;
   double terminalCost(const NodeParams& p, const Vec12& x) const;
   /// Penalty l1 s + 1/2 l2 s^2 summed over the rows of node k at x, s the row's violation.
-  double constraintPenalty(int k, const Vec12& x) const;
+  double constraintPenalty(int k, const NodeParams& p, const Vec12& x) const;
 
  private:
   const Vehicle* vehicle_;

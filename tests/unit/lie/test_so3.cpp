@@ -186,6 +186,13 @@ TEST(So3Log, ExactlyPiGivesPlusOrMinusAxisTimesPi) {
     Eigen::Index k = 0;
     phi.cwiseAbs().maxCoeff(&k);
     EXPECT_GT(phi(k), 0.0) << "axis " << a.transpose();
+    // Through exp: sin(pi) = 1.2e-16 leaves a round-off skew part, and log must not trust it
+    // for anything but the sign.
+    const Mat3 R_exp = so3::exp(M_PI * a);
+    const Vec3 phi_exp = so3::log(R_exp);
+    EXPECT_LT(std::min((phi_exp - M_PI * a).norm(), (phi_exp + M_PI * a).norm()), 4e-15)
+        << "axis " << a.transpose();
+    EXPECT_LT(maxAbs(so3::exp(phi_exp) - R_exp), 1e-15) << "axis " << a.transpose();
   }
 }
 
@@ -568,6 +575,28 @@ TEST(TestingRandomRotation, IsUniformOnSO3AndReproducible) {
   EXPECT_NEAR(static_cast<double>(below) / n, (M_PI / 2 - 1.0) / M_PI, 0.015);
   std::mt19937 a(7), b(7);
   EXPECT_EQ(randomRotation(a), randomRotation(b));
+}
+
+TEST(TestingFiniteDiff, ManifoldJacobiansOfKnownMaps) {
+  std::mt19937 rng(27);
+  const Mat3 R = randomRotation(rng);
+  const Vec3 phi = randomRotationVector(rng, 0.1, 2.0);
+  // G(R) = R exp(phi): log(exp(-phi) exp(d) exp(phi)) = exp(-phi) d.
+  const Eigen::MatrixXd J1 = so3nmpc::testing::jacobianSO3ToSO3(
+      [&](const Mat3& X) { return Mat3(X * so3::exp(phi)); }, R);
+  EXPECT_LT((J1 - so3::exp(phi).transpose()).cwiseAbs().maxCoeff(), 1e-9);
+  // G(R) = R^T: log(R exp(-d) R^T) = -R d.
+  const Eigen::MatrixXd J2 = so3nmpc::testing::jacobianSO3ToSO3(
+      [](const Mat3& X) { return Mat3(X.transpose()); }, R);
+  EXPECT_LT((J2 + R).cwiseAbs().maxCoeff(), 1e-9);
+  // g(R) = R v (Euclidean output): d(R exp(d) v) = -R v^ d.
+  const Vec3 v = randomVec3(rng);
+  const Eigen::MatrixXd J3 = jacobianRight([&](const Mat3& X) { return Vec3(X * v); }, R);
+  EXPECT_LT((J3 + R * so3::hat(v)).cwiseAbs().maxCoeff(), 1e-9);
+  // G(x) = exp(x) at 0 has the identity as its tangent map.
+  const Eigen::MatrixXd J4 = jacobianToSO3(
+      [](const Eigen::VectorXd& x) { return so3::exp(Vec3(x)); }, Eigen::VectorXd(Vec3::Zero()));
+  EXPECT_LT((J4 - Eigen::MatrixXd::Identity(3, 3)).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(TestingFiniteDiff, EuclideanJacobianOfAKnownFunction) {

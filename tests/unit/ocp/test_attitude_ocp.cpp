@@ -241,13 +241,18 @@ TEST_F(OcpTest, ConstraintsAreRatesAndTheTerminalCone) {
   EXPECT_EQ(g.size(), 0);
 
   ConstraintBounds b;
-  ocp.constraintBounds(ocp.N(), &b);
+  NodeParams p = ocp.hoverParams(15.0);
+  ocp.constraintBounds(ocp.N(), p, &b);
   const double wmax = 1000.0 * M_PI / 180.0;
   EXPECT_LT((b.lower.head<3>() - Vec3::Constant(-wmax)).norm(), 1e-12);
   EXPECT_LT((b.upper.head<3>() - Vec3::Constant(wmax)).norm(), 1e-12);
   EXPECT_NEAR(b.lower(3), std::cos(ocp.settings().cone_angle_rad), 1e-15);
   EXPECT_TRUE(std::isinf(b.upper(3)) && b.upper(3) > 0);
   EXPECT_TRUE((b.l1.array() > 0).all());
+  // The cone bound is a node parameter, so a controller can relax it.
+  p.cone_cos_min = -0.3;
+  ocp.constraintBounds(ocp.N(), p, &b);
+  EXPECT_EQ(b.lower(3), -0.3);
 }
 
 TEST_F(OcpTest, PenaltyChargesOnlyTheViolation) {
@@ -259,9 +264,12 @@ TEST_F(OcpTest, PenaltyChargesOnlyTheViolation) {
   const double expected = s.rate_penalty.l1 * 1.0 + 0.5 * s.rate_penalty.l2 * 1.0 +
                           s.cone_penalty.l1 * cone_viol +
                           0.5 * s.cone_penalty.l2 * cone_viol * cone_viol;
-  EXPECT_NEAR(ocp.constraintPenalty(ocp.N(), x), expected, 1e-9);
-  EXPECT_NEAR(ocp.constraintPenalty(1, x), s.rate_penalty.l1 + 0.5 * s.rate_penalty.l2, 1e-9);
-  EXPECT_EQ(ocp.constraintPenalty(ocp.N(), packAttitude(Mat3::Identity(), Vec3::Zero())), 0.0);
+  const NodeParams p = ocp.hoverParams(15.0);
+  EXPECT_NEAR(ocp.constraintPenalty(ocp.N(), p, x), expected, 1e-9 * expected);
+  EXPECT_NEAR(ocp.constraintPenalty(1, p, x), s.rate_penalty.l1 + 0.5 * s.rate_penalty.l2,
+              1e-9 * s.rate_penalty.l1);
+  const Vec12 level = packAttitude(Mat3::Identity(), Vec3::Zero());
+  EXPECT_EQ(ocp.constraintPenalty(ocp.N(), p, level), 0.0);
 }
 
 TEST_F(OcpTest, DynamicsUseOneIntervalOfTheHorizon) {
@@ -299,6 +307,10 @@ TEST_F(OcpTest, HoverParamsAndUsabilityChecks) {
   q = p;
   q.thrust_N = std::numeric_limits<double>::infinity();
   EXPECT_FALSE(ocp.isUsable(q));
+  q = p;
+  q.cone_cos_min = 1.5;
+  EXPECT_FALSE(ocp.isUsable(q));
+  EXPECT_NEAR(p.cone_cos_min, std::cos(ocp.settings().cone_angle_rad), 1e-15);
   // A failed rotor (upper bound 0) is a usable parameter set.
   q = p;
   q.f_max(1) = 0.0;
@@ -325,7 +337,7 @@ TEST_F(OcpTest, EvaluationsDoNotAllocate) {
   ocp.stageResidual(p, x, u, &r, &Jx, &Ju);
   ocp.terminalResidual(p, x, &rN, &JN);
   ocp.constraints(ocp.N(), x, &g, &G);
-  ocp.constraintBounds(ocp.N(), &b);
+  ocp.constraintBounds(ocp.N(), p, &b);
   ocp.dynamics(x, u, &xn, &A, &B);
   const bool ok = ocp.isUsable(p);
   EXPECT_EQ(guard.count(), 0u);

@@ -1,0 +1,92 @@
+#pragma once
+// The paper's attitude loop: the RTI NMPC behind the AttitudeController interface.
+//
+// update() runs the feedback phase for the measured state, then prepares the next step: the
+// horizon references are extrapolated from the target along its rate,
+// R_d,k = R_d exp((tau + k dt) omega_d^) with tau the time from now to the next step's node 0,
+// or, for large errors, planned by the ReferenceGovernor from the predicted attitude. The
+// linearisation therefore sees a target one control period old (as in ACADO's and acados' RTI),
+// which the extrapolation compensates for a constant-rate target.
+// notifyRotorFailure(i): rotor i gets the bound [0, 0]; U_ss = |T_d|/4 on the four rotors that
+// remain after also taking out the opposite rotor (the quadrotor that is left flies without a
+// yaw-moment bias); the heading is freed (the yaw component of the attitude error weight is
+// dropped and the governor plans the tilt only).
+#include <memory>
+#include <string>
+
+#include "so3nmpc/control/cascade.hpp"
+#include "so3nmpc/model/vehicle.hpp"
+#include "so3nmpc/nmpc/reference_governor.hpp"
+#include "so3nmpc/nmpc/rti_solver.hpp"
+#include "so3nmpc/ocp/attitude_ocp.hpp"
+
+namespace so3nmpc::nmpc {
+
+struct NmpcControllerSettings {
+  ocp::OcpSettings ocp;
+  RtiSettings rti;
+  GovernorSettings governor;
+  /// Time between update() calls [s]; 0 = one shooting interval (T_h / N). The previous
+  /// solution is shifted by round(period / interval) intervals (at least one).
+  double control_period_s = 0.0;
+};
+
+/// Empty if `s` is usable, otherwise a message naming the bad field and its value.
+std::string validate(const NmpcControllerSettings& s);
+
+/// What the last update() did, beyond the RotorCommand.
+struct NmpcStepInfo {
+  RtiResult rti;               ///< feedback result (status, QP iterations, slack, clipping)
+  double feedback_time_s = 0.0;
+  double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
+  bool governor_engaged = false;
+  bool target_rejected = false;  ///< the target was unusable; the last good one was used
+};
+
+class NmpcAttitudeController final : public AttitudeController {
+ public:
+  /// Keeps a pointer to `vehicle`, which must outlive the controller. Allocates everything.
+  /// Throws std::invalid_argument naming the bad field of `s`.
+  explicit NmpcAttitudeController(const Vehicle& vehicle, const NmpcControllerSettings& s = {});
+  NmpcAttitudeController(const Vehicle&& vehicle, const NmpcControllerSettings& s = {}) = delete;
+
+  std::string name() const override { return "nmpc"; }
+  /// Allocation-free. The status is the RTI status, or kInvalidInput for an unusable target.
+  RotorCommand update(const StateEstimate& x, const AttitudeTarget& target) override;
+  void notifyRotorFailure(int rotor) override;
+  /// Forgets the iterate, the governor's state and any failed rotors.
+  void reset() override;
+
+  const NmpcStepInfo& lastStep() const { return info_; }
+  const RtiSolver& solver() const { return solver_; }
+  const ocp::AttitudeOcp& ocp() const { return ocp_; }
+  const NmpcControllerSettings& settings() const { return settings_; }
+  bool rotorFailed(int rotor) const;
+
+ private:
+  bool usableTarget(const AttitudeTarget& t) const;
+  /// Node parameters for a target, with the horizon starting tau seconds after the target's
+  /// time, planned from the anchor state (R, omega).
+  void setReferences(const AttitudeTarget& t, double tau, const Mat3& R, const Vec3& omega);
+  void updateBounds();
+
+  const Vehicle* vehicle_;
+  NmpcControllerSettings settings_;
+  ocp::AttitudeOcp ocp_;
+  RtiSolver solver_;
+  ReferenceGovernor governor_;
+  int shift_;
+  GovernedReference plan_;
+  NmpcStepInfo info_;
+  AttitudeTarget last_target_;
+  bool have_target_ = false;
+  std::array<bool, kMaxRotors> failed_{};
+  RotorVec f_min_, f_max_;
+  RotorVec u_;
+};
+
+/// Creates the controller (convenience for factories).
+std::unique_ptr<AttitudeController> makeNmpcAttitudeController(
+    const Vehicle& vehicle, const NmpcControllerSettings& s = {});
+
+}  // namespace so3nmpc::nmpc

@@ -1,0 +1,205 @@
+#include "so3nmpc/nmpc/nmpc_attitude_controller.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "so3nmpc/lie/so3.hpp"
+#include "so3nmpc/model/attitude_dynamics.hpp"
+
+namespace so3nmpc::nmpc {
+
+namespace {
+
+const NmpcControllerSettings& checked(const NmpcControllerSettings& s) {
+  const std::string err = validate(s);
+  if (!err.empty()) throw std::invalid_argument("NmpcControllerSettings: " + err);
+  return s;
+}
+
+int shiftIntervals(const NmpcControllerSettings& s) {
+  const double dt = s.ocp.horizon_s / s.ocp.num_intervals;
+  if (s.control_period_s <= 0.0) return 1;
+  return std::max(1, static_cast<int>(std::lround(s.control_period_s / dt)));
+}
+
+RtiSettings withShift(const NmpcControllerSettings& s) {
+  RtiSettings r = s.rti;
+  r.shift_intervals = shiftIntervals(s);
+  return r;
+}
+
+double seconds(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+}  // namespace
+
+std::string validate(const NmpcControllerSettings& s) {
+  std::string e = ocp::validate(s.ocp);
+  if (!e.empty()) return "ocp." + e;
+  e = validate(s.rti);
+  if (!e.empty()) return "rti." + e;
+  e = validate(s.governor);
+  if (!e.empty()) return "governor." + e;
+  if (!(std::isfinite(s.control_period_s) && s.control_period_s >= 0.0)) {
+    std::ostringstream o;
+    o << "control_period_s must be >= 0 (0 = one shooting interval), got " << s.control_period_s;
+    return o.str();
+  }
+  return {};
+}
+
+NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
+                                               const NmpcControllerSettings& s)
+    : vehicle_(&vehicle),
+      settings_(checked(s)),
+      ocp_(vehicle, s.ocp),
+      solver_(ocp_, withShift(s)),
+      governor_(vehicle, s.governor, ocp_.omegaMax(), ocp_.dt(), ocp_.N()),
+      shift_(shiftIntervals(s)),
+      f_min_(vehicle.fMin()),
+      f_max_(vehicle.fMax()),
+      u_(RotorVec::Zero(vehicle.rotorCount())) {
+  last_target_.thrust_N = vehicle.mass() * kGravity;
+}
+
+bool NmpcAttitudeController::rotorFailed(int rotor) const {
+  return rotor >= 0 && rotor < vehicle_->rotorCount() && failed_[static_cast<std::size_t>(rotor)];
+}
+
+bool NmpcAttitudeController::usableTarget(const AttitudeTarget& t) const {
+  return so3::isRotation(t.R_d, 1e-6) && t.omega_d.allFinite() && std::isfinite(t.thrust_N) &&
+         t.thrust_N >= 0.0;
+}
+
+void NmpcAttitudeController::updateBounds() {
+  f_min_ = vehicle_->fMin();
+  f_max_ = vehicle_->fMax();
+  for (int i = 0; i < vehicle_->rotorCount(); ++i) {
+    if (failed_[static_cast<std::size_t>(i)]) f_min_(i) = f_max_(i) = 0.0;
+  }
+}
+
+void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, const Mat3& R,
+                                           const Vec3& omega) {
+  const int n = vehicle_->rotorCount();
+  bool any_failed = false;
+  for (int i = 0; i < n; ++i) any_failed = any_failed || failed_[static_cast<std::size_t>(i)];
+  ocp::NodeParams p = ocp_.hoverParams(t.thrust_N);
+  p.f_min = f_min_;
+  p.f_max = f_max_;
+  p.free_heading = t.free_heading || any_failed;
+  if (any_failed) {
+    // Share |T_d| over the rotors that are neither failed nor opposite a failed one.
+    std::array<bool, kMaxRotors> off{};
+    for (int i = 0; i < n; ++i) {
+      if (failed_[static_cast<std::size_t>(i)]) {
+        off[static_cast<std::size_t>(i)] = true;
+        off[static_cast<std::size_t>(vehicle_->oppositeRotor(i))] = true;
+      }
+    }
+    int on = 0;
+    for (int i = 0; i < n; ++i) on += off[static_cast<std::size_t>(i)] ? 0 : 1;
+    for (int i = 0; i < n; ++i) {
+      p.u_ss(i) = (off[static_cast<std::size_t>(i)] || on == 0) ? 0.0 : t.thrust_N / on;
+    }
+  }
+  AttitudeTarget planned = t;
+  planned.free_heading = p.free_heading;
+  const bool governed = governor_.plan(R, omega, planned, f_min_, f_max_, &plan_);
+  info_.governor_engaged = governed;
+  const double cone = p.cone_cos_min;
+  const double dt = ocp_.dt();
+  for (int k = 0; k <= ocp_.N(); ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    if (governed) {
+      p.R_d = plan_.R_ref[kk];
+      p.omega_d = plan_.omega_ref[kk];
+    } else {
+      p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
+      p.omega_d = t.omega_d;
+    }
+    p.cone_cos_min = cone;
+    if (governed && k == ocp_.N()) {
+      // Relax the cone to what the planned path reaches, so it guards instead of fighting.
+      p.cone_cos_min = std::clamp(std::min(cone, p.R_d(2, 2) - settings_.governor.cone_margin),
+                                  -1.0, 1.0);
+    }
+    solver_.setNodeParams(k, p);
+  }
+}
+
+RotorCommand NmpcAttitudeController::update(const StateEstimate& est, const AttitudeTarget& target) {
+  const Vec12 x = packAttitude(est.R_WB, est.omega_B);
+  info_.target_rejected = false;
+  if (usableTarget(target)) {
+    last_target_ = target;
+    have_target_ = true;
+  } else {
+    info_.target_rejected = true;
+    if (!have_target_) {
+      // Nothing usable yet: level at the current heading (if the estimate has one), hover thrust.
+      const double psi = est.R_WB.allFinite() ? so3::heading(est.R_WB) : 0.0;
+      last_target_.R_d = so3::desiredAttitude(Vec3::UnitZ(), std::isfinite(psi) ? psi : 0.0);
+      last_target_.omega_d.setZero();
+      last_target_.thrust_N = vehicle_->mass() * kGravity;
+      last_target_.free_heading = false;
+    }
+  }
+  const AttitudeTarget& tgt = last_target_;
+
+  if (!solver_.initialized() && solver_.initialize(x)) {
+    setReferences(tgt, 0.0, est.R_WB, est.omega_B);
+    solver_.prepare();
+  }
+  info_.rti = solver_.feedback(x, &u_);
+  info_.feedback_time_s = info_.rti.feedback_time_s;
+
+  const auto t1 = std::chrono::steady_clock::now();
+  if (solver_.initialized()) {
+    const Vec12& anchor = solver_.states()[static_cast<std::size_t>(std::min(shift_, ocp_.N()))];
+    setReferences(tgt, shift_ * ocp_.dt(), attitudeOf(anchor), rateOf(anchor));
+    solver_.prepare();
+  }
+  info_.prepare_time_s = seconds(std::chrono::steady_clock::now() - t1);
+
+  RotorCommand cmd;
+  cmd.thrust_N = u_;
+  cmd.status = info_.target_rejected ? ControlStatus::kInvalidInput : info_.rti.status;
+  cmd.qp_iterations = info_.rti.qp_iterations;
+  cmd.objective = info_.rti.objective;
+  cmd.max_slack = info_.rti.max_slack;
+  cmd.target = tgt;
+  return cmd;
+}
+
+void NmpcAttitudeController::notifyRotorFailure(int rotor) {
+  if (rotor < 0 || rotor >= vehicle_->rotorCount()) return;
+  failed_[static_cast<std::size_t>(rotor)] = true;
+  updateBounds();
+  if (solver_.initialized()) {
+    // Re-prepare at once so the very next command already respects the new bounds.
+    const Vec12& x0 = solver_.states().front();
+    setReferences(last_target_, shift_ * ocp_.dt(), attitudeOf(x0), rateOf(x0));
+    solver_.prepare();
+  }
+}
+
+void NmpcAttitudeController::reset() {
+  failed_.fill(false);
+  updateBounds();
+  governor_.reset();
+  solver_.reset();
+  have_target_ = false;
+  info_ = NmpcStepInfo{};
+}
+
+std::unique_ptr<AttitudeController> makeNmpcAttitudeController(const Vehicle& vehicle,
+                                                               const NmpcControllerSettings& s) {
+  return std::make_unique<NmpcAttitudeController>(vehicle, s);
+}
+
+}  // namespace so3nmpc::nmpc

@@ -1,0 +1,203 @@
+#include "so3nmpc/nmpc/reference_governor.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <sstream>
+#include <stdexcept>
+
+#include "so3nmpc/lie/so3.hpp"
+
+namespace so3nmpc::nmpc {
+
+namespace {
+
+/// max c^T f  s.t.  sum f = thrust, f_min <= f <= f_max: fill the best rotors first.
+double maxOfLinear(const RotorVec& c, const RotorVec& f_min, const RotorVec& f_max,
+                   double thrust) {
+  const int n = static_cast<int>(c.size());
+  std::array<int, kMaxRotors> idx{};
+  std::iota(idx.begin(), idx.begin() + n, 0);
+  std::sort(idx.begin(), idx.begin() + n, [&](int a, int b) { return c(a) > c(b); });
+  const double T = std::clamp(thrust, f_min.sum(), f_max.sum());
+  double rem = T - f_min.sum();
+  double value = c.dot(f_min);
+  for (int j = 0; j < n && rem > 0.0; ++j) {
+    const int i = idx[static_cast<std::size_t>(j)];
+    const double add = std::min(rem, f_max(i) - f_min(i));
+    value += c(i) * add;
+    rem -= add;
+  }
+  return value;
+}
+
+bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0; }
+
+}  // namespace
+
+std::string validate(const GovernorSettings& s) {
+  std::ostringstream e;
+  if (!(std::isfinite(s.engage_angle_rad) && s.engage_angle_rad > 0.0 &&
+        s.engage_angle_rad < M_PI)) {
+    e << "engage_angle_rad must be in (0, pi), got " << s.engage_angle_rad;
+  } else if (!(std::isfinite(s.release_angle_rad) && s.release_angle_rad > 0.0 &&
+               s.release_angle_rad <= s.engage_angle_rad)) {
+    e << "release_angle_rad must be in (0, engage_angle_rad = " << s.engage_angle_rad
+      << "], got " << s.release_angle_rad;
+  } else if (!fraction(s.tilt_acceleration_fraction)) {
+    e << "tilt_acceleration_fraction must be in (0, 1], got " << s.tilt_acceleration_fraction;
+  } else if (!fraction(s.yaw_acceleration_fraction)) {
+    e << "yaw_acceleration_fraction must be in (0, 1], got " << s.yaw_acceleration_fraction;
+  } else if (!fraction(s.rate_fraction)) {
+    e << "rate_fraction must be in (0, 1], got " << s.rate_fraction;
+  } else if (!(std::isfinite(s.sticky_band_rad) && s.sticky_band_rad >= 0.0 &&
+               s.sticky_band_rad < M_PI / 2)) {
+    e << "sticky_band_rad must be in [0, pi/2), got " << s.sticky_band_rad;
+  } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
+    e << "cone_margin must be >= 0, got " << s.cone_margin;
+  }
+  return e.str();
+}
+
+double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
+                                    double thrust_N, const Vec3& a) {
+  const Vec3 m = v.inertia() * a;  // moment per unit angular acceleration about a
+  double alpha = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(m(i)) < 1e-12) continue;
+    const double sign = m(i) > 0.0 ? 1.0 : -1.0;
+    const RotorVec c = sign * v.allocation().row(1 + i).transpose();
+    const double M = maxOfLinear(c, f_min, f_max, thrust_N);
+    if (!(M > 0.0)) return 0.0;
+    alpha = std::min(alpha, M / std::abs(m(i)));
+  }
+  return std::isfinite(alpha) ? alpha : 0.0;
+}
+
+ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSettings& s,
+                                     const Vec3& omega_max_rad_s, double dt_s, int N)
+    : vehicle_(&vehicle), settings_(s), omega_max_(omega_max_rad_s), dt_(dt_s), N_(N) {
+  const std::string err = validate(s);
+  if (!err.empty()) throw std::invalid_argument("GovernorSettings: " + err);
+  if (N < 1 || N + 1 > GovernedReference::kMaxNodes) {
+    throw std::invalid_argument("ReferenceGovernor: N must be in [1, " +
+                                std::to_string(GovernedReference::kMaxNodes - 1) + "], got " +
+                                std::to_string(N));
+  }
+  if (!(std::isfinite(dt_s) && dt_s > 0.0)) {
+    throw std::invalid_argument("ReferenceGovernor: dt_s must be positive, got " +
+                                std::to_string(dt_s));
+  }
+  if (!(omega_max_rad_s.allFinite() && (omega_max_rad_s.array() > 0.0).all())) {
+    throw std::invalid_argument("ReferenceGovernor: omega_max_rad_s must be positive");
+  }
+  const Mat3& J = vehicle.inertia();
+  roll_axis_ = J(0, 0) <= J(1, 1) ? 0 : 1;
+}
+
+void ReferenceGovernor::reset() {
+  engaged_ = false;
+  have_sticky_ = false;
+}
+
+void ReferenceGovernor::profile(double goal, double v0, double accel, double v_cap,
+                                std::array<double, GovernedReference::kMaxNodes>* s,
+                                std::array<double, GovernedReference::kMaxNodes>* v) const {
+  double pos = 0.0, vel = v0;
+  const double dv_max = accel * dt_;
+  for (int k = 0; k <= N_; ++k) {
+    (*s)[static_cast<std::size_t>(k)] = pos;
+    (*v)[static_cast<std::size_t>(k)] = vel;
+    // Fastest rate from which the vehicle can still stop at the goal, capped.
+    const double rem = goal - pos;
+    const double v_stop = std::copysign(std::sqrt(2.0 * accel * std::abs(rem)), rem);
+    const double v_des = std::clamp(v_stop, -v_cap, v_cap);
+    const double next = vel + std::clamp(v_des - vel, -dv_max, dv_max);
+    pos += 0.5 * (vel + next) * dt_;
+    vel = next;
+  }
+}
+
+bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeTarget& target,
+                             const RotorVec& f_min, const RotorVec& f_max,
+                             GovernedReference* out) {
+  if (!settings_.enabled) return false;
+  const Mat3 E = R.transpose() * target.R_d;  // the error in the body frame of R
+  const double theta = so3::angle(E);
+  if (engaged_ && theta < settings_.release_angle_rad) {
+    reset();
+    return false;
+  }
+  if (!engaged_) {
+    if (!(theta > settings_.engage_angle_rad)) return false;
+    engaged_ = true;
+  }
+  const bool free_heading = target.free_heading;
+  const Vec3 e3 = Vec3::UnitZ();
+  const Vec3 roll = Vec3::Unit(roll_axis_);
+
+  // Tilt part: the rotation about a horizontal body axis that takes b3 onto b3_d.
+  const Vec3 z_d = E.col(2);
+  const Vec3 h(-z_d.y(), z_d.x(), 0.0);  // e3 x z_d
+  const double hn = h.norm();
+  double theta_t = std::atan2(hn, z_d.z());
+  Vec3 a = hn > 1e-9 ? Vec3(h / hn) : roll;
+  if (theta_t > M_PI - settings_.sticky_band_rad) {
+    bool chosen = false;
+    if (have_sticky_) {
+      Vec3 as = R.transpose() * sticky_axis_W_;
+      as.z() = 0.0;
+      if (as.norm() > 0.1) {
+        a = as.normalized();
+        chosen = true;
+      }
+    }
+    if (!chosen && hn <= 1e-9) {
+      // Exactly upside down: E is a half-turn about a horizontal axis. Follow it if the heading
+      // matters (no heading is lost), else roll about the axis that turns fastest.
+      a = roll;
+      if (!free_heading) {
+        Vec3 l = so3::log(E);
+        l.z() = 0.0;
+        if (l.norm() > 1e-6) a = l.normalized();
+      }
+      if (omega_B.dot(a) < 0.0) a = -a;  // go with the motion there is
+    }
+    // The angle about a that brings b3 closest to b3_d, in (0, 2 pi): keep the direction.
+    double phi = std::atan2(z_d.dot(a.cross(e3)), z_d.z());
+    if (phi < 0.0) phi += 2.0 * M_PI;
+    theta_t = phi;
+    sticky_axis_W_ = R * a;
+    have_sticky_ = true;
+  } else {
+    have_sticky_ = false;
+  }
+  const Mat3 E_t = so3::exp(theta_t * a);
+  const Mat3 E_r = E_t.transpose() * E;  // what is left: (mostly) a turn about b3
+  const double psi = free_heading ? 0.0 : std::atan2(E_r(1, 0), E_r(0, 0));
+  const double sigma = psi >= 0.0 ? 1.0 : -1.0;
+
+  const double thrust = std::max(0.0, target.thrust_N);
+  const double alpha_t = settings_.tilt_acceleration_fraction *
+                         availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
+  const double alpha_y = settings_.yaw_acceleration_fraction *
+                         availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
+  const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
+  const double cap_y = settings_.rate_fraction * omega_max_.z();
+  profile(theta_t, omega_B.dot(a), alpha_t, cap_t, &s_t_, &v_t_);
+  profile(std::abs(psi), sigma * omega_B.z(), alpha_y, cap_y, &s_y_, &v_y_);
+
+  out->nodes = N_ + 1;
+  out->theta_tilt = theta_t;
+  out->psi = psi;
+  for (int k = 0; k <= N_; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const Mat3 B = so3::exp(sigma * s_y_[kk] * e3);
+    out->R_ref[kk] = R * so3::exp(s_t_[kk] * a) * B;
+    out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a) + sigma * v_y_[kk] * e3;
+  }
+  return true;
+}
+
+}  // namespace so3nmpc::nmpc
