@@ -10,6 +10,7 @@
 #include <benchmark/benchmark.h>
 
 #include <array>
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <random>
@@ -32,7 +33,9 @@ constexpr double kOmegaMax = 3.0;
 
 /// Gauss-Newton QP of the attitude OCP (weights of ocp/ocp_settings.hpp) linearised along the
 /// trajectory from (R0, omega0) under constant nominal thrusts; states and inputs are deviations.
-OcpQp nmpcProblem(int N, unsigned seed) {
+/// `shift` starts the linearisation that many intervals later on the same trajectory, as the
+/// RTI scheme does from one control step to the next.
+OcpQp nmpcProblem(int N, unsigned seed, int shift = 0) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> n01(0.0, 1.0);
   const Vehicle vehicle(fireflyParams());
@@ -52,6 +55,11 @@ OcpQp nmpcProblem(int N, unsigned seed) {
   const double hover = vehicle.hoverThrustPerRotor();
   RotorVec f_nom(nu);
   for (int i = 0; i < nu; ++i) f_nom(i) = hover + 0.3 * n01(rng);
+  for (int i = 0; i < shift; ++i) {
+    Vec12 x_next;
+    integ.step(x, f_nom, kDt, &x_next);
+    x = x_next;
+  }
 
   // e_R = 1/2 vee(R - R') with R_d = I is linear in the column-major entries of R.
   Eigen::Matrix<double, 3, 12> JR = Eigen::Matrix<double, 3, 12>::Zero();
@@ -143,23 +151,31 @@ void report(benchmark::State& state, int id, double iterations, double solves,
   state.SetLabel(labelOf(id));
 }
 
-/// x0-independent phase on a fresh linearisation each call (two alternating problems).
+constexpr int kSteps = 16;  // linearisations along the trajectory, one control step apart
+
+std::vector<OcpQp> rtiSequence(int N) {
+  std::vector<OcpQp> qps;
+  for (int i = 0; i < kSteps; ++i) qps.push_back(nmpcProblem(N, 1, i));
+  return qps;
+}
+
+/// x0-independent phase, on the next linearisation of the trajectory each call.
 void BM_Prepare(benchmark::State& state) {
   const int id = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
-  const std::array<OcpQp, 2> qps = {nmpcProblem(N, 1), nmpcProblem(N, 2)};
+  const std::vector<OcpQp> qps = rtiSequence(N);
   auto solver = makeSolver(id, qps[0].dims);
   OcpQpSolution sol(qps[0].dims);
-  const auto x0s = initialDeviations(2, 3);
-  for (int i = 0; i < 2; ++i) {
+  const auto x0s = initialDeviations(kSteps, 3);
+  for (int i = 0; i < kSteps; ++i) {
     solver->prepare(qps[i]);
     solver->solve(x0s[i], &sol);
   }
   std::size_t i = 0;
   for (auto _ : state) {
-    solver->prepare(qps[i++ & 1]);
+    solver->prepare(qps[i++ % kSteps]);
     benchmark::ClobberMemory();
   }
-  report(state, id, 0.0, 1.0, sol, qps[1]);
+  report(state, id, 0.0, 1.0, sol, qps[kSteps - 1]);
 }
 
 /// Feedback phase from scratch: warm start forgotten before every solve.
@@ -200,23 +216,45 @@ void BM_SolveWarm(benchmark::State& state) {
   report(state, id, iters, solves, sol, qp);
 }
 
-/// One RTI step: prepare() on a new linearisation, then solve(): the total QP work per step.
+/// One RTI step: prepare() on the next linearisation, then solve(): the QP work per step.
+/// (The sequence wraps around after kSteps, a jump the warm starts then have to absorb.)
 void BM_RtiStep(benchmark::State& state) {
   const int id = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
-  const std::array<OcpQp, 2> qps = {nmpcProblem(N, 1), nmpcProblem(N, 2)};
+  const std::vector<OcpQp> qps = rtiSequence(N);
   auto solver = makeSolver(id, qps[0].dims);
   OcpQpSolution sol(qps[0].dims);
-  const auto x0s = initialDeviations(16, 5);
+  const auto x0s = initialDeviations(kSteps, 5);
   double iters = 0.0, solves = 0.0;
   std::size_t i = 0;
   for (auto _ : state) {
-    solver->prepare(qps[i & 1]);
-    solver->solve(x0s[i % x0s.size()], &sol);
+    solver->prepare(qps[i % kSteps]);
+    solver->solve(x0s[i % kSteps], &sol);
     ++i;
     iters += sol.iterations;
     solves += 1.0;
   }
-  report(state, id, iters, solves, sol, qps[(i + 1) & 1]);
+  report(state, id, iters, solves, sol, qps[(i + kSteps - 1) % kSteps]);
+}
+
+/// Feedback latency of an RTI step: solve() right after prepare() on the next linearisation.
+void BM_RtiFeedback(benchmark::State& state) {
+  const int id = static_cast<int>(state.range(0)), N = static_cast<int>(state.range(1));
+  const std::vector<OcpQp> qps = rtiSequence(N);
+  auto solver = makeSolver(id, qps[0].dims);
+  OcpQpSolution sol(qps[0].dims);
+  const auto x0s = initialDeviations(kSteps, 5);
+  double iters = 0.0, solves = 0.0;
+  std::size_t i = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    solver->prepare(qps[i % kSteps]);
+    state.ResumeTiming();
+    solver->solve(x0s[i % kSteps], &sol);
+    ++i;
+    iters += sol.iterations;
+    solves += 1.0;
+  }
+  report(state, id, iters, solves, sol, qps[(i + kSteps - 1) % kSteps]);
 }
 
 void allSizes(benchmark::internal::Benchmark* b) {
@@ -232,5 +270,6 @@ BENCHMARK(BM_Prepare)->Apply(allSizes);
 BENCHMARK(BM_SolveCold)->Apply(allSizes);
 BENCHMARK(BM_SolveWarm)->Apply(allSizes);
 BENCHMARK(BM_RtiStep)->Apply(allSizes);
+BENCHMARK(BM_RtiFeedback)->Apply(allSizes);
 
 BENCHMARK_MAIN();

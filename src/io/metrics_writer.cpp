@@ -46,6 +46,10 @@ std::string metricsToJson(const RunResult& r, const ScenarioOptions& options) {
   j["command_violations"] = m.command_violations;
   if (m.settling_time_s) j["settling_time_s"] = number(*m.settling_time_s);
   if (m.overshoot_fraction) j["overshoot_fraction"] = number(*m.overshoot_fraction);
+  if (r.detected_rotor >= 0) {
+    j["detected_rotor"] = r.detected_rotor;
+    j["detection_time_s"] = number(r.detection_time_s);
+  }
   return j.dump(2) + "\n";
 }
 

@@ -181,16 +181,17 @@ Mat3 parseInertia(const Reader& rd, const YAML::Node& n) {
       for (std::size_t c = 0; c < 3; ++c)
         J(static_cast<int>(r), static_cast<int>(c)) = rd.number(n[r][c], indexed(row, c));
     }
-    for (int r = 0; r < 3; ++r)
-      for (int c = r + 1; c < 3; ++c)
-        if (std::abs(J(r, c) - J(c, r)) > 1e-12 * J.cwiseAbs().maxCoeff())
-          rd.fail(n[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)],
-                  indexed(indexed(field, static_cast<std::size_t>(c)),
-                          static_cast<std::size_t>(r)),
-                  "inertia must be symmetric: " + formatNumber(J(c, r)) + " differs from " +
-                      indexed(indexed(field, static_cast<std::size_t>(r)),
-                              static_cast<std::size_t>(c)) +
-                      " = " + formatNumber(J(r, c)));
+    const double tol = 1e-12 * J.cwiseAbs().maxCoeff();
+    for (std::size_t r = 0; r < 3; ++r) {
+      for (std::size_t c = r + 1; c < 3; ++c) {
+        const double upper = J(static_cast<int>(r), static_cast<int>(c));
+        const double lower = J(static_cast<int>(c), static_cast<int>(r));
+        if (std::abs(upper - lower) > tol)
+          rd.fail(n[c][r], indexed(indexed(field, c), r),
+                  "inertia must be symmetric: " + formatNumber(lower) + " differs from " +
+                      indexed(indexed(field, r), c) + " = " + formatNumber(upper));
+      }
+    }
   } else {
     for (std::size_t i = 0; i < 3; ++i)
       J(static_cast<int>(i), static_cast<int>(i)) = rd.positive(n[i], indexed(field, i));

@@ -6,6 +6,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include <Eigen/LU>
+
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
 
@@ -64,6 +66,7 @@ NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
       f_max_(vehicle.fMax()),
       u_(RotorVec::Zero(vehicle.rotorCount())) {
   last_target_.thrust_N = vehicle.mass() * kGravity;
+  updateBounds();
 }
 
 bool NmpcAttitudeController::rotorFailed(int rotor) const {
@@ -76,11 +79,37 @@ bool NmpcAttitudeController::usableTarget(const AttitudeTarget& t) const {
 }
 
 void NmpcAttitudeController::updateBounds() {
+  const int n = vehicle_->rotorCount();
   f_min_ = vehicle_->fMin();
   f_max_ = vehicle_->fMax();
-  for (int i = 0; i < vehicle_->rotorCount(); ++i) {
-    if (failed_[static_cast<std::size_t>(i)]) f_min_(i) = f_max_(i) = 0.0;
+  AllocationMatrix A = vehicle_->allocation();
+  for (int i = 0; i < n; ++i) {
+    if (failed_[static_cast<std::size_t>(i)]) {
+      f_min_(i) = f_max_(i) = 0.0;
+      A.col(i).setZero();
+      A.col(vehicle_->oppositeRotor(i)).setZero();
+    }
   }
+  const Eigen::Matrix4d AAt = A * A.transpose();
+  Eigen::FullPivLU<Eigen::Matrix4d> lu(AAt);
+  if (lu.isInvertible()) {
+    alloc_pinv_ = A.transpose() * lu.inverse();
+  } else {
+    alloc_pinv_.setZero(n, 4);  // no feed-forward if the remaining rotors cannot span the wrench
+  }
+}
+
+void NmpcAttitudeController::feedForwardThrusts(int k, double thrust_N, const RotorVec& base,
+                                                RotorVec* u_ss) const {
+  const std::size_t kk = static_cast<std::size_t>(k);
+  const Mat3& J = vehicle_->inertia();
+  const Vec3& w = plan_.omega_ref[kk];
+  const Vec3 M = J * plan_.alpha_ref[kk] + w.cross(J * w);
+  const Vec4 wrench = vehicle_->wrench(base);
+  Vec4 missing;
+  missing << thrust_N - wrench(0), M - wrench.tail<3>();
+  *u_ss = base + alloc_pinv_ * missing;
+  for (int i = 0; i < u_ss->size(); ++i) (*u_ss)(i) = std::clamp((*u_ss)(i), f_min_(i), f_max_(i));
 }
 
 void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, const Mat3& R,
@@ -113,11 +142,13 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
   info_.governor_engaged = governed;
   const double cone = p.cone_cos_min;
   const double dt = ocp_.dt();
+  const RotorVec base = p.u_ss;
   for (int k = 0; k <= ocp_.N(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     if (governed) {
       p.R_d = plan_.R_ref[kk];
       p.omega_d = plan_.omega_ref[kk];
+      feedForwardThrusts(k, t.thrust_N, base, &p.u_ss);
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numeric>
 #include <sstream>
 #include <stdexcept>
 
@@ -16,10 +15,16 @@ namespace {
 /// max c^T f  s.t.  sum f = thrust, f_min <= f <= f_max: fill the best rotors first.
 double maxOfLinear(const RotorVec& c, const RotorVec& f_min, const RotorVec& f_max,
                    double thrust) {
-  const int n = static_cast<int>(c.size());
+  const int n = static_cast<int>(std::min<Eigen::Index>(c.size(), kMaxRotors));
   std::array<int, kMaxRotors> idx{};
-  std::iota(idx.begin(), idx.begin() + n, 0);
-  std::sort(idx.begin(), idx.begin() + n, [&](int a, int b) { return c(a) > c(b); });
+  for (int i = 0; i < n; ++i) {
+    // Insertion sort by decreasing c (n <= 8).
+    int j = i;
+    for (; j > 0 && c(idx[static_cast<std::size_t>(j - 1)]) < c(i); --j) {
+      idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)];
+    }
+    idx[static_cast<std::size_t>(j)] = i;
+  }
   const double T = std::clamp(thrust, f_min.sum(), f_max.sum());
   double rem = T - f_min.sum();
   double value = c.dot(f_min);
@@ -197,6 +202,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     out->R_ref[kk] = R * so3::exp(s_t_[kk] * a) * B;
     out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a) + sigma * v_y_[kk] * e3;
   }
+  for (int k = 0; k < N_; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    out->alpha_ref[kk] = (out->omega_ref[kk + 1] - out->omega_ref[kk]) / dt_;
+  }
+  out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
   return true;
 }
 

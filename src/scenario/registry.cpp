@@ -2,6 +2,9 @@
 
 #include <stdexcept>
 
+#include "so3nmpc/scenario/paper_scenarios.hpp"
+#include "so3nmpc/scenario/sweep.hpp"
+
 namespace so3nmpc {
 
 namespace {
@@ -13,6 +16,11 @@ std::vector<ScenarioEntry> buildTable() {
   const std::pair<const char*, Factory> factories[] = {
       {"hover", makeHoverScenario},
       {"step", makeStepScenario},
+      {"flip_recovery", makeFlipRecoveryScenario},
+      {"spiral", makeSpiralScenario},
+      {"square", makeSquareScenario},
+      {"square_rotor_failure", makeSquareRotorFailureScenario},
+      {kAttitudeSweepName, makeAttitudeSweepScenario},
   };
   std::vector<ScenarioEntry> table;
   for (const auto& [name, make] : factories) table.push_back({name, make({}).description, make});

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "so3nmpc/sim/plant.hpp"
@@ -51,6 +52,8 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
   if (!reference) throw std::invalid_argument("scenario '" + scenario.name + "': no reference");
   reference->reset();
   controller.reset();
+  std::optional<RotorFailureDetector> detector;
+  if (scenario.failure_detection) detector.emplace(model, *scenario.failure_detection);
 
   const int steps_per_update =
       static_cast<int>(std::lround(1.0 / (scenario.controller_rate_hz * scenario.plant.dt_s)));
@@ -81,6 +84,13 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     // A bad command never reaches the rotors as is: wrong size keeps the previous command,
     // non-finite entries keep theirs, the rest is clamped by the plant.
     if (cmd.thrust_N.size() == model.rotorCount()) plant.setCommand(cmd.thrust_N);
+    // The detector sees what the controller saw and the command the rotors now hold; the
+    // controller learns of a failure from its next update on.
+    if (detector && !detector->detected() && detector->update(x, plant.command()) >= 0) {
+      result.detected_rotor = detector->failedRotor();
+      result.detection_time_s = detector->detectionTime();
+      controller.notifyRotorFailure(result.detected_rotor);
+    }
 
     const PlantState& s = plant.state();
     LogRow& row = rows.emplace_back();

@@ -11,6 +11,8 @@
 // remain after also taking out the opposite rotor (the quadrotor that is left flies without a
 // yaw-moment bias); the heading is freed (the yaw component of the attitude error weight is
 // dropped and the governor plans the tilt only).
+// While the governor is engaged, U_ss at each node is the thrust set that gives |T_d| and the
+// moment the planned path needs (its feed-forward), instead of |T_d|/n.
 #include <memory>
 #include <string>
 
@@ -69,6 +71,9 @@ class NmpcAttitudeController final : public AttitudeController {
   /// time, planned from the anchor state (R, omega).
   void setReferences(const AttitudeTarget& t, double tau, const Mat3& R, const Vec3& omega);
   void updateBounds();
+  /// U_ss for node k of a governed plan: the least-change thrusts giving |T_d| and the moment
+  /// J alpha + omega x J omega of the path, clipped to the bounds.
+  void feedForwardThrusts(int k, double thrust_N, const RotorVec& base, RotorVec* u_ss) const;
 
   const Vehicle* vehicle_;
   NmpcControllerSettings settings_;
@@ -83,6 +88,8 @@ class NmpcAttitudeController final : public AttitudeController {
   std::array<bool, kMaxRotors> failed_{};
   RotorVec f_min_, f_max_;
   RotorVec u_;
+  /// Pseudo-inverse of the allocation restricted to the rotors U_ss may use (n x 4).
+  Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRotors, 4> alloc_pinv_;
 };
 
 /// Creates the controller (convenience for factories).

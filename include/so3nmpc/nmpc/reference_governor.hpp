@@ -18,7 +18,9 @@
 // fraction of the angular acceleration the rotors can give about a (roll/pitch) and about b3
 // (yaw), starting from the current rate. The tilt goes first because it is fast (small inertia,
 // long lever arms) and because thrust pointing down is what brings the vehicle down; the slow
-// yaw runs at the same time at its own rate.
+// yaw runs at the same time at its own rate. The path's angular acceleration is returned too:
+// the controller turns it into the thrusts U_ss the input cost is measured from, so the cost does
+// not fight the moments the path needs (the heading moments in particular cost a lot of thrust).
 // Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis flips b3.
 // The governor then takes the horizontal axis of the full geodesic when the heading is tracked
 // (E is then a half-turn about it, so no heading is lost), or the body axis with the smallest
@@ -61,6 +63,8 @@ struct GovernedReference {
   int nodes = 0;
   std::array<Mat3, kMaxNodes> R_ref;
   std::array<Vec3, kMaxNodes> omega_ref;  ///< in the reference frame
+  /// Angular acceleration of the path over interval k (k < N; 0 at N), for the feed-forward.
+  std::array<Vec3, kMaxNodes> alpha_ref;
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
 };

@@ -4,6 +4,8 @@
 // std::chrono::steady_clock and checked (finite, right size, inside the bounds).
 #include <cstdint>
 #include <functional>
+#include <limits>
+#include <optional>
 #include <string>
 
 #include "so3nmpc/control/controller.hpp"
@@ -32,6 +34,10 @@ struct RunResult {
   double wall_time_s = 0.0;
   std::int64_t plant_steps = 0;
   bool stopped_early = false;  ///< ended by a crash before the scenario's duration
+  /// With Scenario::failure_detection: the rotor the detector declared (-1: none) and the
+  /// time of the sample that declared it (NaN: none).
+  int detected_rotor = -1;
+  double detection_time_s = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// True if `cmd` has one finite thrust per rotor of `vehicle`, each within [f_min, f_max]

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "so3nmpc/control/failure_detector.hpp"
 #include "so3nmpc/control/reference.hpp"
 #include "so3nmpc/model/vehicle_params.hpp"
 #include "so3nmpc/sim/events.hpp"
@@ -56,6 +57,10 @@ struct Scenario {
   /// Truth vehicle if it differs from the controller's model (otherwise the model's).
   std::optional<VehicleParams> plant_vehicle;
   MetricsSpec metrics;
+  /// If set, the runner feeds a RotorFailureDetector (built for the controller's model) with
+  /// every estimate and held command, and calls Controller::notifyRotorFailure once it
+  /// declares a rotor. Empty: the controller is never told.
+  std::optional<FailureDetectorSettings> failure_detection;
 };
 
 /// Applies the common options (duration, seed, noise, delay) to a scenario; throws

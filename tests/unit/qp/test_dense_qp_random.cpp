@@ -25,6 +25,7 @@ struct RandomQpOptions {
   bool feasible = true;       ///< bounds built around a known point
   double equality_rows = 0.05;
   double one_sided = 0.3;     ///< probability that a row or bound has only one side
+  bool duplicates = false;    ///< row 1 repeats row 0, row 2 is twice row 0 (degenerate)
 };
 
 DenseQp randomQp(int nv, int nc, std::mt19937& rng, const RandomQpOptions& o = {}) {
@@ -64,6 +65,16 @@ DenseQp randomQp(int nv, int nc, std::mt19937& rng, const RandomQpOptions& o = {
   };
   for (int j = 0; j < nv; ++j) sides(x0[j], qp.lb[j], qp.ub[j], false);
   for (int i = 0; i < nc; ++i) sides(v0[i], qp.lbA[i], qp.ubA[i], true);
+  if (o.duplicates && nc >= 2) {
+    qp.A.row(1) = qp.A.row(0);
+    qp.lbA[1] = qp.lbA[0];
+    qp.ubA[1] = qp.ubA[0];
+    if (nc >= 3) {
+      qp.A.row(2) = 2.0 * qp.A.row(0);
+      qp.lbA[2] = 2.0 * qp.lbA[0];
+      qp.ubA[2] = 2.0 * qp.ubA[0];
+    }
+  }
   return qp;
 }
 
@@ -73,9 +84,11 @@ struct BruteForce {
   Eigen::VectorXd x;
 };
 
-/// The optimum of a strictly convex QP is the best primal-feasible solution of the equality QP
-/// over all sets of linearly independent active constraint sides (an optimum always has such
-/// an active set, dependent equalities included, by Carathéodory).
+/// The optimum of a QP is the best primal-feasible solution of the equality QP over all sets of
+/// active constraint sides whose KKT matrix is nonsingular: an optimum always has such an active
+/// set (dependent constraints can be left out, by Carathéodory; for a singular H, moving along
+/// a null direction of the reduced Hessian keeps the objective until a new constraint is hit,
+/// which for a bounded feasible set always happens).
 BruteForce bruteForce(const DenseQp& qp) {
   struct Side {
     Eigen::RowVectorXd a;
@@ -164,10 +177,11 @@ TEST(DenseQpRandom, MatchesBruteForceEnumeration) {
   int infeasible = 0;
   for (int trial = 0; trial < 300; ++trial) {
     const int nv = 2 + trial % 4;
-    const int nc = 1 + trial % 3;
+    const int nc = 1 + trial % 4;
     RandomQpOptions o;
     o.feasible = trial % 3 != 0;
     o.equality_rows = 0.15;
+    o.duplicates = trial % 5 == 0;
     const DenseQp qp = randomQp(nv, nc, rng, o);
     const BruteForce ref = bruteForce(qp);
     DenseQpSolver s(nv, nc);
@@ -186,6 +200,29 @@ TEST(DenseQpRandom, MatchesBruteForceEnumeration) {
   // Both outcomes were exercised.
   EXPECT_GT(solved, 100);
   EXPECT_GT(infeasible, 20);
+}
+
+TEST(DenseQpRandom, SingularHessiansMatchBruteForceObjective) {
+  std::mt19937 rng(23);
+  int solved = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int nv = 2 + trial % 4;
+    const int nc = 1 + trial % 3;
+    RandomQpOptions o;
+    o.rank = trial % nv;  // 0 (an LP) .. nv − 1
+    o.one_sided = 0.0;    // boxed: the optimum exists
+    o.equality_rows = 0.1;
+    o.duplicates = trial % 4 == 0;
+    const DenseQp qp = randomQp(nv, nc, rng, o);
+    const BruteForce ref = bruteForce(qp);
+    ASSERT_TRUE(ref.feasible);
+    DenseQpSolver s(nv, nc);
+    ASSERT_EQ(s.solve(qp), QpStatus::kSolved) << "trial " << trial << ": " << s.message();
+    ++solved;
+    EXPECT_NEAR(s.objective(), ref.objective, 1e-8 * (1.0 + std::abs(ref.objective))) << "trial " << trial;
+    EXPECT_LT(kktViolation(qp, s), 1e-8) << "trial " << trial;
+  }
+  EXPECT_EQ(solved, 200);
 }
 
 TEST(DenseQpRandom, MediumStrictlyConvexSatisfyKkt) {
@@ -229,9 +266,9 @@ TEST(DenseQpRandom, WarmStartTakesFewerIterationsAndAgreesWithColdStart) {
     DenseQpSolver warm(nv, nc);
     ASSERT_EQ(warm.solve(qp), QpStatus::kSolved) << warm.message();
     // A neighbouring problem, as between two control steps.
-    for (int j = 0; j < nv; ++j) qp.g[j] += 1e-3 * normal(rng);
+    for (int j = 0; j < nv; ++j) qp.g[j] += 3e-2 * normal(rng);
     for (int i = 0; i < nc; ++i) {
-      const double shift = 1e-3 * normal(rng);
+      const double shift = 3e-2 * normal(rng);
       qp.lbA[i] += shift;
       qp.ubA[i] += shift;
     }
