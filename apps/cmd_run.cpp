@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cli_common.hpp"
+#include "cmd_sweep.hpp"
 #include "commands.hpp"
 #include "so3nmpc/io/log_writer.hpp"
 #include "so3nmpc/io/metrics_writer.hpp"
@@ -43,6 +44,7 @@ int runCommand(const RunArgs& a) {
   options.seed = a.seed;
   options.noise = a.noise;
   options.delay_s = a.delay_ms * 1e-3;
+  if (a.scenario == kAttitudeSweepName) return runSweep({a.controller, a.vehicle, a.out, options, {}});
   // Names first: a typo should not wait for a file to load.
   const Scenario scenario = makeScenario(a.scenario, options);
   const Vehicle vehicle(loadVehicleOrDefault(a.vehicle));

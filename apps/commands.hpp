@@ -18,5 +18,7 @@ struct Command {
 
 Command addListCommand(CLI::App& parent);
 Command addRunCommand(CLI::App& parent);
+Command addCompareCommand(CLI::App& parent);
+Command addSweepCommand(CLI::App& parent);
 
 }  // namespace so3nmpc::cli

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       addListCommand(app),
       addRunCommand(app),
+      addCompareCommand(app),
+      addSweepCommand(app),
   };
   try {
     app.parse(argc, argv);

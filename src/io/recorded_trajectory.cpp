@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "so3nmpc/control/trajectories.hpp"
 #include "so3nmpc/lie/so3.hpp"
 
 namespace so3nmpc {
@@ -138,32 +139,58 @@ double median(std::vector<double>& v) {
   return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(n / 2)));
 }
 
-/// Hampel filter over +-window seconds; returns the number of samples changed.
+/// Hampel test over +-window seconds: a coordinate farther than max(threshold, 3 x 1.4826 x MAD)
+/// from its neighbourhood's median is a glitch. Glitches are replaced by linear interpolation
+/// between the nearest good samples of that coordinate (the median itself would be off by a
+/// sample step on a moving trajectory, which the derivatives would amplify). Returns the number
+/// of samples changed.
 int removeOutliers(std::vector<RawSample>& rows, double window_s, double threshold_m) {
   if (window_s <= 0.0) return 0;
-  const std::vector<RawSample> orig = rows;
+  const std::size_t n = rows.size();
+  std::vector<char> bad(3 * n, 0);
   std::vector<double> vals, dev;
   std::size_t lo = 0, hi = 0;
-  int changed = 0;
-  for (std::size_t i = 0; i < orig.size(); ++i) {
-    while (orig[lo].t_s < orig[i].t_s - window_s) ++lo;
-    while (hi + 1 < orig.size() && orig[hi + 1].t_s <= orig[i].t_s + window_s) ++hi;
+  for (std::size_t i = 0; i < n; ++i) {
+    while (rows[lo].t_s < rows[i].t_s - window_s) ++lo;
+    while (hi + 1 < n && rows[hi + 1].t_s <= rows[i].t_s + window_s) ++hi;
     if (hi - lo + 1 < 3) continue;
-    bool any = false;
     for (int k = 0; k < 3; ++k) {
       vals.clear();
-      for (std::size_t j = lo; j <= hi; ++j) vals.push_back(orig[j].p_W(k));
+      for (std::size_t j = lo; j <= hi; ++j) vals.push_back(rows[j].p_W(k));
       const double med = median(vals);
       dev.clear();
-      for (std::size_t j = lo; j <= hi; ++j) dev.push_back(std::abs(orig[j].p_W(k) - med));
+      for (std::size_t j = lo; j <= hi; ++j) dev.push_back(std::abs(rows[j].p_W(k) - med));
       const double mad = median(dev);
-      if (std::abs(orig[i].p_W(k) - med) > std::max(threshold_m, 3.0 * 1.4826 * mad)) {
-        rows[i].p_W(k) = med;
-        any = true;
-      }
+      if (std::abs(rows[i].p_W(k) - med) > std::max(threshold_m, 3.0 * 1.4826 * mad))
+        bad[3 * i + static_cast<std::size_t>(k)] = 1;
     }
-    changed += any ? 1 : 0;
   }
+  int changed = 0;
+  for (int k = 0; k < 3; ++k) {
+    const auto isBad = [&](std::size_t i) { return bad[3 * i + static_cast<std::size_t>(k)] != 0; };
+    for (std::size_t i = 0; i < n;) {
+      if (!isBad(i)) {
+        ++i;
+        continue;
+      }
+      std::size_t e = i;  // [i, e) is a run of glitches
+      while (e < n && isBad(e)) ++e;
+      const bool has_left = i > 0, has_right = e < n;
+      for (std::size_t j = i; j < e; ++j) {
+        if (has_left && has_right) {
+          const RawSample &a = rows[i - 1], &b = rows[e];
+          const double s = (rows[j].t_s - a.t_s) / (b.t_s - a.t_s);
+          rows[j].p_W(k) = (1.0 - s) * a.p_W(k) + s * b.p_W(k);
+        } else if (has_left) {
+          rows[j].p_W(k) = rows[i - 1].p_W(k);
+        } else if (has_right) {
+          rows[j].p_W(k) = rows[e].p_W(k);
+        }
+      }
+      i = e;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) changed += (bad[3 * i] || bad[3 * i + 1] || bad[3 * i + 2]) ? 1 : 0;
   return changed;
 }
 
@@ -312,28 +339,48 @@ RecordedTrajectory parseRecordedTrajectory(const std::string& text, const std::s
     tr.max_speed_ = std::max(tr.max_speed_, tr.v_[k].norm());
   }
 
-  // Heading along the horizontal velocity; held (from the last defined value) where slow.
-  std::vector<double> yaw(N, 0.0);
-  double held = 0.0;
-  bool any = false;
-  for (std::size_t k = 0; k < N && !any; ++k) {
-    if (std::hypot(tr.v_[k].x(), tr.v_[k].y()) * ts >= o.min_heading_speed_m_s) {
-      held = std::atan2(tr.v_[k].y(), tr.v_[k].x());
-      any = true;
-    }
-  }
+  // Heading along the smoothed horizontal velocity, with its exact rate
+  // (v_x a_y - v_y a_x) / |v_xy|^2, wherever the recorded speed reaches min_heading_speed.
+  // Slower stretches (hover, turnarounds) have no direction of travel: the heading turns there at
+  // a constant rate from the last heading before to the first after (shortest way), so it never
+  // jumps; before the first and after the last fast sample it is held (0 if it never moves).
+  tr.yaw_.assign(N, 0.0);
+  tr.yaw_rate_.assign(N, 0.0);
+  std::vector<char> fast(N, 0);
   for (std::size_t k = 0; k < N; ++k) {
-    if (std::hypot(tr.v_[k].x(), tr.v_[k].y()) * ts >= o.min_heading_speed_m_s) {
-      const double raw = std::atan2(tr.v_[k].y(), tr.v_[k].x());
-      held += so3::wrapAngle(raw - held);  // unwrap against the previous heading
+    double yaw = 0.0, rate = 0.0;
+    // Compared at the recorded speed: how well the direction is known does not change with
+    // time scaling.
+    if (headingFromVelocity(tr.v_[k] * ts, tr.a_[k] * (ts * ts), o.min_heading_speed_m_s, &yaw,
+                            &rate)) {
+      fast[k] = 1;
+      tr.yaw_[k] = yaw;
+      tr.yaw_rate_[k] = rate / ts;
     }
-    yaw[k] = held;
   }
-  std::vector<double> yaw_sm[4];
-  smooth(yaw, w, m, h, yaw_sm);
-  tr.yaw_ = yaw_sm[0];
-  tr.yaw_rate_.resize(N);
-  for (std::size_t k = 0; k < N; ++k) tr.yaw_rate_[k] = yaw_sm[1][k] / ts;
+  std::size_t last_fast = N;  // none yet
+  for (std::size_t k = 0; k < N; ++k) {
+    if (!fast[k]) continue;
+    if (last_fast == N) {
+      for (std::size_t i = 0; i < k; ++i) tr.yaw_[i] = tr.yaw_[k];
+    } else {
+      // Unwrap against the previous fast sample, filling any slow gap in between.
+      const double y0 = tr.yaw_[last_fast];
+      const double y1 = y0 + so3::wrapAngle(tr.yaw_[k] - y0);
+      tr.yaw_[k] = y1;
+      const std::size_t gap = k - last_fast;
+      if (gap > 1) {
+        const double rate = (y1 - y0) / (static_cast<double>(gap) * tr.dt_);
+        for (std::size_t i = last_fast + 1; i < k; ++i) {
+          tr.yaw_[i] = y0 + (y1 - y0) * static_cast<double>(i - last_fast) / static_cast<double>(gap);
+          tr.yaw_rate_[i] = rate;
+        }
+      }
+    }
+    last_fast = k;
+  }
+  if (last_fast != N)
+    for (std::size_t i = last_fast + 1; i < N; ++i) tr.yaw_[i] = tr.yaw_[last_fast];
 
   if (o.envelope) {
     const ThrustEnvelope& env = *o.envelope;

@@ -1,5 +1,6 @@
 #include "so3nmpc/nmpc/reference_governor.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -11,31 +12,6 @@
 namespace so3nmpc::nmpc {
 
 namespace {
-
-/// max c^T f  s.t.  sum f = thrust, f_min <= f <= f_max: fill the best rotors first.
-double maxOfLinear(const RotorVec& c, const RotorVec& f_min, const RotorVec& f_max,
-                   double thrust) {
-  const int n = static_cast<int>(std::min<Eigen::Index>(c.size(), kMaxRotors));
-  std::array<int, kMaxRotors> idx{};
-  for (int i = 0; i < n; ++i) {
-    // Insertion sort by decreasing c (n <= 8).
-    int j = i;
-    for (; j > 0 && c(idx[static_cast<std::size_t>(j - 1)]) < c(i); --j) {
-      idx[static_cast<std::size_t>(j)] = idx[static_cast<std::size_t>(j - 1)];
-    }
-    idx[static_cast<std::size_t>(j)] = i;
-  }
-  const double T = std::clamp(thrust, f_min.sum(), f_max.sum());
-  double rem = T - f_min.sum();
-  double value = c.dot(f_min);
-  for (int j = 0; j < n && rem > 0.0; ++j) {
-    const int i = idx[static_cast<std::size_t>(j)];
-    const double add = std::min(rem, f_max(i) - f_min(i));
-    value += c(i) * add;
-    rem -= add;
-  }
-  return value;
-}
 
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0; }
 
@@ -59,6 +35,8 @@ std::string validate(const GovernorSettings& s) {
   } else if (!(std::isfinite(s.sticky_band_rad) && s.sticky_band_rad >= 0.0 &&
                s.sticky_band_rad < M_PI / 2)) {
     e << "sticky_band_rad must be in [0, pi/2), got " << s.sticky_band_rad;
+  } else if (!(std::isfinite(s.heading_after_tilt_rad) && s.heading_after_tilt_rad >= 0.0)) {
+    e << "heading_after_tilt_rad must be >= 0, got " << s.heading_after_tilt_rad;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
   }
@@ -67,17 +45,25 @@ std::string validate(const GovernorSettings& s) {
 
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
                                     double thrust_N, const Vec3& a) {
-  const Vec3 m = v.inertia() * a;  // moment per unit angular acceleration about a
-  double alpha = std::numeric_limits<double>::infinity();
-  for (int i = 0; i < 3; ++i) {
-    if (std::abs(m(i)) < 1e-12) continue;
-    const double sign = m(i) > 0.0 ? 1.0 : -1.0;
-    const RotorVec c = sign * v.allocation().row(1 + i).transpose();
-    const double M = maxOfLinear(c, f_min, f_max, thrust_N);
-    if (!(M > 0.0)) return 0.0;
-    alpha = std::min(alpha, M / std::abs(m(i)));
+  // Least-norm allocation over the rotors that have a range (a failed rotor has none).
+  const int n = v.rotorCount();
+  AllocationMatrix A = v.allocation();
+  for (int i = 0; i < n; ++i) {
+    if (!(f_max(i) > f_min(i))) A.col(i).setZero();
   }
-  return std::isfinite(alpha) ? alpha : 0.0;
+  const Eigen::FullPivLU<Eigen::Matrix4d> lu(Eigen::Matrix4d(A * A.transpose()));
+  if (!lu.isInvertible()) return 0.0;
+  const Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRotors, 4> pinv =
+      A.transpose() * lu.inverse();
+  const RotorVec base = pinv.col(0) * thrust_N;
+  const RotorVec dir = pinv.rightCols<3>() * (v.inertia() * a);  // thrusts per rad/s^2
+  double lambda = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < n; ++i) {
+    if (base(i) < f_min(i) - 1e-9 || base(i) > f_max(i) + 1e-9) return 0.0;
+    if (dir(i) > 1e-12) lambda = std::min(lambda, (f_max(i) - base(i)) / dir(i));
+    if (dir(i) < -1e-12) lambda = std::min(lambda, (f_min(i) - base(i)) / dir(i));
+  }
+  return std::isfinite(lambda) ? std::max(0.0, lambda) : 0.0;
 }
 
 ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSettings& s,
@@ -180,7 +166,8 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   }
   const Mat3 E_t = so3::exp(theta_t * a);
   const Mat3 E_r = E_t.transpose() * E;  // what is left: (mostly) a turn about b3
-  const double psi = free_heading ? 0.0 : std::atan2(E_r(1, 0), E_r(0, 0));
+  const bool heading_now = !free_heading && theta_t < settings_.heading_after_tilt_rad;
+  const double psi = heading_now ? std::atan2(E_r(1, 0), E_r(0, 0)) : 0.0;
   const double sigma = psi >= 0.0 ? 1.0 : -1.0;
 
   const double thrust = std::max(0.0, target.thrust_N);

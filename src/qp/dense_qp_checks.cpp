@@ -26,7 +26,7 @@ int firstNonFinite(const Eigen::DenseBase<Derived>& m, int& col) {
 }
 }  // namespace
 
-bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian) {
+bool DenseQpSolver::validateSizes(const DenseQp& qp) {
   char* msg = message_.data();
   const std::size_t len = message_.size();
   if (qp.nv() != nv_ || qp.nc() != nc_) {
@@ -40,24 +40,37 @@ bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian) {
     std::snprintf(msg, len, "a member of the QP was resized (H, g, A, lb, ub, lbA or ubA)");
     return false;
   }
+  return true;
+}
+
+bool DenseQpSolver::validateHessian(const DenseQp& qp) {
+  char* msg = message_.data();
+  const std::size_t len = message_.size();
   int col = 0;
   int row = 0;
-  if (check_hessian) {
-    if ((row = firstNonFinite(qp.H, col)) >= 0) {
-      std::snprintf(msg, len, "H(%d,%d) = %g is not finite", row, col, qp.H(row, col));
-      return false;
-    }
-    const double scale = std::max(1.0, qp.H.cwiseAbs().maxCoeff());
-    for (int j = 0; j < nv_; ++j) {
-      for (int i = j + 1; i < nv_; ++i) {
-        if (std::abs(qp.H(i, j) - qp.H(j, i)) > settings_.symmetry_tolerance * scale) {
-          std::snprintf(msg, len, "H is not symmetric: H(%d,%d) = %g but H(%d,%d) = %g", i, j,
-                        qp.H(i, j), j, i, qp.H(j, i));
-          return false;
-        }
+  if ((row = firstNonFinite(qp.H, col)) >= 0) {
+    std::snprintf(msg, len, "H(%d,%d) = %g is not finite", row, col, qp.H(row, col));
+    return false;
+  }
+  const double scale = std::max(1.0, qp.H.cwiseAbs().maxCoeff());
+  for (int j = 0; j < nv_; ++j) {
+    for (int i = j + 1; i < nv_; ++i) {
+      if (std::abs(qp.H(i, j) - qp.H(j, i)) > settings_.symmetry_tolerance * scale) {
+        std::snprintf(msg, len, "H is not symmetric: H(%d,%d) = %g but H(%d,%d) = %g", i, j,
+                      qp.H(i, j), j, i, qp.H(j, i));
+        return false;
       }
     }
   }
+  return true;
+}
+
+bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian) {
+  if (!validateSizes(qp) || (check_hessian && !validateHessian(qp))) return false;
+  char* msg = message_.data();
+  const std::size_t len = message_.size();
+  int col = 0;
+  int row = 0;
   if ((row = firstNonFinite(qp.g, col)) >= 0) {
     std::snprintf(msg, len, "g[%d] = %g is not finite", row, qp.g[row]);
     return false;

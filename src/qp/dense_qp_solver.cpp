@@ -298,6 +298,10 @@ QpStatus DenseQpSolver::solveSubproblem(const DenseQp& qp) {
 // ---------------------------------------------------------------------------------------------
 // Driver
 
+bool DenseQpSolver::prepareHessian(const DenseQp& qp) {
+  return validateSizes(qp) && validateHessian(qp) && factorise(qp);
+}
+
 QpStatus DenseQpSolver::solve(const DenseQp& qp, bool hessian_unchanged) {
   const bool reuse = hessian_unchanged && factor_valid_;
   if (!validate(qp, !reuse) || (!reuse && !factorise(qp))) {

@@ -47,7 +47,7 @@ CompareResult compareControllers(const std::string& scenario, const Vehicle& mod
     if (scenario == kAttitudeSweepName) {
       SweepProgress progress;
       if (settings.progress) {
-        progress = [&](int done, int total) {
+        progress = [&](int done, int total, int /*failed*/) {
           settings.progress(name, static_cast<double>(done) / std::max(total, 1));
         };
       }

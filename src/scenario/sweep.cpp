@@ -207,7 +207,10 @@ SweepResult runAttitudeSweep(const AttitudeSweepSettings& s, const ScenarioOptio
       out.worst_run = std::move(run);
     }
     out.cases.push_back(std::move(r));
-    if (progress) progress(static_cast<int>(out.cases.size()), total);
+    if (progress) {
+      const int done = static_cast<int>(out.cases.size());
+      progress(done, total, done - out.successes);
+    }
   }
   out.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "so3nmpc/control/geometric_controller.hpp"
 #include "so3nmpc/io/vehicle_config.hpp"
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/scenario/controller_factory.hpp"
@@ -63,7 +64,7 @@ TEST(Hover, RotorSFireflyTruthAgainstThePaperModel) {
   const RunResult r = fly(s, model);
   const double sag = 1.0 - r.log.rows.back().p_W.z();
   const double expected = (s.plant_vehicle->mass_kg - model.mass()) * kGravity /
-                          (model.mass() * 6.0);  // k_x = 6 /s^2
+                          (model.mass() * LeePositionGains{}.k_position_1_s2.z());
   EXPECT_NEAR(sag, expected, 0.1 * expected);
   EXPECT_FALSE(r.metrics.crashed);
   // With its own model the same vehicle hovers exactly.

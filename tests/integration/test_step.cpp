@@ -35,9 +35,9 @@ TEST(Step, SettlesWithAtMostTenPercentOvershoot) {
   EXPECT_FALSE(m.crashed);
   EXPECT_EQ(m.command_violations, 0);
   // It moves: half way there within 0.8 s of the step.
-  for (const LogRow& row : r.log.rows) {
-    if (std::abs(row.t_s - 1.8) < 1e-9) EXPECT_GT(row.p_W.x(), 0.5);
-  }
+  const LogRow& at_1_8 = r.log.rows[static_cast<std::size_t>(1.8 * 200)];
+  ASSERT_NEAR(at_1_8.t_s, 1.8, 1e-9);
+  EXPECT_GT(at_1_8.p_W.x(), 0.5);
 }
 
 TEST(Step, PseudoInverseClippingAlsoSettles) {

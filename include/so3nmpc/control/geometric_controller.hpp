@@ -14,9 +14,10 @@
 
 namespace so3nmpc {
 
+/// Defaults: natural frequency 3 rad/s, damping 0.9 per axis.
 struct LeePositionGains {
-  Vec3 k_position_1_s2 = Vec3(6.0, 6.0, 6.0);  ///< k_x / m
-  Vec3 k_velocity_1_s = Vec3(4.6, 4.6, 4.6);   ///< k_v / m
+  Vec3 k_position_1_s2 = Vec3(9.0, 9.0, 9.0);  ///< k_x / m
+  Vec3 k_velocity_1_s = Vec3(5.4, 5.4, 5.4);   ///< k_v / m
   /// Largest angle of the thrust vector from vertical [rad].
   double max_tilt_rad = 1.0;
   /// The vertical thrust component is kept >= this fraction of m g.
@@ -25,9 +26,11 @@ struct LeePositionGains {
   double max_thrust_fraction = 0.9;
 };
 
+/// Defaults: roll/pitch 15 rad/s with damping 0.8 (faster loops ring against the rotor lag
+/// and saturate, which starves the thrust), yaw 6 rad/s critically damped (little authority).
 struct LeeAttitudeGains {
-  Vec3 k_attitude_1_s2 = Vec3(400.0, 400.0, 36.0);  ///< K_R = J diag(k); yaw is kept gentle
-  Vec3 k_rate_1_s = Vec3(32.0, 32.0, 12.0);          ///< K_w = J diag(k)
+  Vec3 k_attitude_1_s2 = Vec3(225.0, 225.0, 36.0);  ///< K_R = J diag(k)
+  Vec3 k_rate_1_s = Vec3(24.0, 24.0, 12.0);          ///< K_w = J diag(k)
   /// Lee's thrust f = T_d . (R e3): only the part along the current body axis is used.
   bool project_thrust = true;
   AllocationMethod allocation = AllocationMethod::kPrioritized;

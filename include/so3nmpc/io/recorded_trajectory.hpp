@@ -6,14 +6,17 @@
 //  1. parse: EuRoC `t[ns], px, py, pz, ...` (comma separated, >= 4 columns, '#' header) or TUM
 //     `t[s] tx ty tz qx qy qz qw` (whitespace separated, >= 4 columns); only time and position
 //     are used. Timestamps must increase strictly; errors name the file and the line;
-//  2. outliers: a Hampel filter on the raw samples replaces a position farther than
+//  2. outliers: a Hampel test on the raw samples flags a coordinate farther than
 //     max(outlier_threshold, 3 x 1.4826 x MAD) from the median of its +-outlier_window
-//     neighbourhood by that median (EuRoC positions have short glitches);
+//     neighbourhood (EuRoC positions have short glitches); flagged values are replaced by
+//     linear interpolation between the nearest good samples;
 //  3. resample onto a uniform grid (linear interpolation);
 //  4. smooth and differentiate with a Savitzky-Golay filter (local polynomial least squares,
 //     centred; one-sided at the ends) giving p, v, a, j on the grid;
-//  5. heading along the horizontal velocity, held where the speed is below
-//     min_heading_speed, unwrapped and smoothed by the same filter (giving the heading rate);
+//  5. heading along the smoothed horizontal velocity, with the exact rate
+//     (v_x a_y - v_y a_x)/|v_xy|^2, where the recorded speed reaches min_heading_speed; across
+//     slower stretches it turns at a constant rate between the headings either side (no jumps),
+//     and it is held before the first and after the last fast sample;
 //  6. optional time scaling: time_scale = 2 flies the recording at half speed (v/2, a/4, j/8);
 //  7. optional feasibility check against a ThrustEnvelope: the first sample whose acceleration
 //     the vehicle cannot produce is rejected with its time and value, and the smallest

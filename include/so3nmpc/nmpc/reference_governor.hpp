@@ -18,7 +18,7 @@
 // fraction of the angular acceleration the rotors can give about a (roll/pitch) and about b3
 // (yaw), starting from the current rate. The tilt goes first because it is fast (small inertia,
 // long lever arms) and because thrust pointing down is what brings the vehicle down; the slow
-// yaw runs at the same time at its own rate. The path's angular acceleration is returned too:
+// yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration is returned too:
 // the controller turns it into the thrusts U_ss the input cost is measured from, so the cost does
 // not fight the moments the path needs (the heading moments in particular cost a lot of thrust).
 // Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis flips b3.
@@ -43,9 +43,12 @@ struct GovernorSettings {
   double release_angle_rad = 10.0 * M_PI / 180.0;
   /// Share of the available angular acceleration the tilt profile plans with; the rest is the
   /// NMPC's margin for feedback, motor lag and the other axes.
-  double tilt_acceleration_fraction = 0.5;
+  double tilt_acceleration_fraction = 0.6;
   /// Same for the heading profile.
-  double yaw_acceleration_fraction = 0.5;
+  double yaw_acceleration_fraction = 0.8;
+  /// The heading profile starts only once the tilt left to do is below this [rad]: until then
+  /// every rotor's margin goes to the tilt (tilt priority).
+  double heading_after_tilt_rad = 30.0 * M_PI / 180.0;
   /// Profile rate cap as a share of the OCP's omega_max (stays clear of the soft rate limit).
   double rate_fraction = 0.7;
   /// Tilt errors within this of pi use the sticky axis [rad].
@@ -69,9 +72,11 @@ struct GovernedReference {
   double psi = 0.0;         ///< planned heading change [rad]
 };
 
-/// Available angular acceleration [rad/s^2] about body axis `a` (unit), for collective thrust
-/// `thrust_N` and per-rotor bounds: the box of per-axis maximal moments (a greedy LP each) scaled
-/// to J a. Optimistic for diagonal axes (the moments compete for rotors), hence the fractions.
+/// Angular acceleration [rad/s^2] the rotors can surely give about body axis `a` (unit) at
+/// collective thrust `thrust_N`: the largest lambda for which the least-norm allocation of the
+/// wrench [T; lambda J a] stays inside [f_min, f_max] (rotors with f_max <= f_min are left out).
+/// A feasible point, so an underestimate of the true (linear-programme) maximum; 0 when even the
+/// thrust alone does not fit. Gyroscopic terms are ignored (the path starts from the current rate).
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
                                     double thrust_N, const Vec3& a);
 

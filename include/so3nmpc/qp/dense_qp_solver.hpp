@@ -82,6 +82,12 @@ class DenseQpSolver {
   /// phase). Falls back to factorising if there is no valid factor yet.
   QpStatus solve(const DenseQp& qp, bool hessian_unchanged);
 
+  /// The RTI preparation phase: validates and factorises qp.H only, so that the following
+  /// solve(qp, true) in the feedback phase does no O(n³) work. False if H is unusable (wrong
+  /// size, non-finite, asymmetric, indefinite; message() says which); the solution and the warm
+  /// start are untouched either way. Never allocates.
+  bool prepareHessian(const DenseQp& qp);
+
   /// Forgets the active set and the proximal centre: the next solve is a cold start.
   void resetWarmStart();
 
@@ -119,6 +125,8 @@ class DenseQpSolver {
  private:
   enum class Side : int { kNone = 0, kLower = 1, kUpper = 2, kEquality = 3 };
 
+  bool validateSizes(const DenseQp& qp);
+  bool validateHessian(const DenseQp& qp);
   bool validate(const DenseQp& qp, bool check_hessian);
   /// Cholesky of H + ρI into L_, and J0_ = L⁻ᵀ. False (message_ set) if H is not PSD.
   bool factorise(const DenseQp& qp);

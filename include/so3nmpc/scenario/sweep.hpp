@@ -92,8 +92,8 @@ struct SweepResult {
   std::optional<RunResult> worst_run;
 };
 
-/// Called after each case with (cases done, cases in total).
-using SweepProgress = std::function<void(int done, int total)>;
+/// Called after each case with (cases done, cases in total, failed cases so far).
+using SweepProgress = std::function<void(int done, int total, int failed)>;
 
 /// Flies every case with `controller` (reset before each). options: noise, delay and seed as
 /// for a single run (case i's noise is seeded with seed + i); options.duration_s, if set,

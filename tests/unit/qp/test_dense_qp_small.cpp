@@ -301,6 +301,21 @@ TEST(DenseQpSmall, HessianUnchangedReusesTheFactor) {
   // ... until the solver is allowed to refactorise.
   ASSERT_EQ(s.solve(qp, false), QpStatus::kSolved);
   EXPECT_LT((s.x() - Eigen::Vector2d(1, 1)).norm(), kTol);
+
+  // RTI split: prepareHessian() factorises, the feedback solve reuses it.
+  qp.H << 1, 0, 0, 2;
+  ASSERT_TRUE(s.prepareHessian(qp));
+  EXPECT_LT((s.x() - Eigen::Vector2d(1, 1)).norm(), kTol);  // the solution is not touched
+  ASSERT_EQ(s.solve(qp, true), QpStatus::kSolved);
+  EXPECT_LT((s.x() - Eigen::Vector2d(4, 2)).norm(), kTol);
+  DenseQp bad = qp;
+  bad.H << 1, 2, 2, 1;
+  EXPECT_FALSE(s.prepareHessian(bad));
+  EXPECT_NE(std::strstr(s.message(), "semidefinite"), nullptr) << s.message();
+  EXPECT_LT((s.x() - Eigen::Vector2d(4, 2)).norm(), kTol);
+  // With no valid factor left, solve(qp, true) must refactorise rather than use a stale one.
+  ASSERT_EQ(s.solve(qp, true), QpStatus::kSolved);
+  EXPECT_LT((s.x() - Eigen::Vector2d(4, 2)).norm(), kTol);
 }
 
 TEST(DenseQpSmall, IterationLimitIsReported) {

@@ -1,0 +1,107 @@
+// so3nmpc sweep: the attitude sweep with its own options (case count, rate fraction, window).
+#include "cmd_sweep.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <algorithm>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "progress_bar.hpp"
+#include "so3nmpc/io/log_writer.hpp"
+#include "so3nmpc/io/metrics_writer.hpp"
+#include "so3nmpc/io/sweep_writer.hpp"
+#include "so3nmpc/scenario/controller_factory.hpp"
+
+namespace so3nmpc::cli {
+
+int runSweep(const SweepArgs& a) {
+  const std::string err = validate(a.settings);
+  if (!err.empty()) throw std::invalid_argument("attitude_sweep: " + err);
+  const Vehicle vehicle(loadVehicleOrDefault(a.vehicle));
+  const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle);
+  const std::string out =
+      a.out.empty() ? std::string("out/") + kAttitudeSweepName + "_" + a.controller : a.out;
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) {
+    std::fprintf(stderr, "so3nmpc: error: cannot create output directory '%s': %s\n", out.c_str(),
+                 ec.message().c_str());
+    return kExitFailure;
+  }
+
+  ProgressBar bar(std::string(kAttitudeSweepName) + "/" + a.controller);
+  const SweepResult r =
+      runAttitudeSweep(a.settings, a.options, vehicle, *controller, [&](int done, int total, int failed) {
+        bar.update(static_cast<double>(done) / total, std::to_string(done) + "/" +
+                                                          std::to_string(total) + " cases, " +
+                                                          std::to_string(failed) + " failed");
+      });
+  bar.finish();
+
+  writeSweepMetricsJson(r, a.options, out + "/metrics.json");
+  writeSweepCsv(r, out + "/sweep.csv");
+  if (r.worst_run) {
+    writeLogCsv(r.worst_run->log, out + "/log.csv");
+    writeMetricsJson(*r.worst_run, a.options, out + "/worst_case_metrics.json");
+  }
+  double worst_loss = 0.0;
+  for (const SweepCaseResult& c : r.cases) worst_loss = std::max(worst_loss, c.metrics.altitude_loss_m);
+  std::printf(
+      "%s/%s: %d/%zu cases back to level hover (success_rate %.4f), worst altitude loss %.3f m, "
+      "solve median %.1f us (p99 %.1f, max %.1f), %.1f s wall -> %s\n",
+      kAttitudeSweepName, r.controller.c_str(), r.successes, r.cases.size(), r.success_rate,
+      worst_loss, r.solve_time_us.median, r.solve_time_us.p99, r.solve_time_us.max, r.wall_time_s,
+      out.c_str());
+  int shown = 0;
+  for (const SweepCaseResult& c : r.cases) {
+    if (c.success) continue;
+    if (++shown > 10) {
+      std::printf("  ... (all failures in %s/sweep.csv)\n", out.c_str());
+      break;
+    }
+    std::printf("  case %d (%s): %s\n", c.initial.index, c.initial.kind.c_str(), c.failure.c_str());
+  }
+  return kExitOk;
+}
+
+Command addSweepCommand(CLI::App& parent) {
+  auto args = std::make_shared<SweepArgs>();
+  auto delay_ms = std::make_shared<double>(0.0);
+  CLI::App* app = parent.add_subcommand(
+      "sweep",
+      "The attitude sweep: recover from many attitudes and rates; write DIR/metrics.json "
+      "(success_rate), DIR/sweep.csv and DIR/log.csv (the worst case)");
+  app->add_option("--controller", args->controller, "Controller name (see `so3nmpc list`)")
+      ->capture_default_str();
+  app->add_option("--count", args->settings.random_cases,
+                  "Random attitudes (the three exact half-turns come on top)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_flag("!--no-half-turns", args->settings.include_half_turns,
+                "Leave out the exact 180 deg cases");
+  app->add_option("--rate-fraction", args->settings.rate_fraction,
+                  "Initial rates up to this fraction of the rate limit")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app->add_option("--window", args->settings.recovery_window_s,
+                  "Simulated time after the attitude is set [s]")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  app->add_option("--vehicle", args->vehicle,
+                  "Vehicle YAML file (default: the paper's AscTec Firefly)");
+  app->add_option("--out", args->out, "Output directory (default: out/attitude_sweep_CONTROLLER)");
+  app->add_option("--seed", args->options.seed, "Seed of the cases and the sensor noise")
+      ->capture_default_str();
+  app->add_flag("--noise", args->options.noise, "Add typical state-estimate noise");
+  app->add_option("--delay-ms", *delay_ms, "State-estimate delay [ms]")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  return {app, [args, delay_ms] {
+            args->options.delay_s = *delay_ms * 1e-3;
+            return runSweep(*args);
+          }};
+}
+
+}  // namespace so3nmpc::cli

@@ -1,0 +1,64 @@
+# The paper's outer loop (Kamel et al. 2015, eqs. 4-6): per-axis LQR on a double integrator with
+# an integral state, x = [int e_p dt, e_p, e_v], e_p = p - p_ref, e_v = v - v_ref, and
+#   a_cmd = a_ref - K x,   T_d = m (a_cmd + g e3)   (tilt and thrust limited),
+# R_d from T_d and the reference heading, omega_d from the reference jerk by differential
+# flatness. Equals so3nmpc::PositionLqrSettings{} (include/so3nmpc/control/position_lqr.hpp);
+# docs/outer_loop.md derives the gains and explains each choice.
+#
+# ---------------------------------------------------------------------------- the schema
+#   key                        unit              range              default
+#   xy, z                      -                 one block each, the same keys:
+#     q_int                    1/(m^2 s^2)       > 0                4 (xy), 9 (z)
+#     q_pos                    1/m^2             >= 0               49 (xy), 100 (z)
+#     q_vel                    s^2/m^2           >= 0               9 (xy), 25 (z)
+#     r                        s^4/m^2           > 0                1
+#                              (cost: int q_int xi^2 + q_pos e_p^2 + q_vel e_v^2 + r u^2 dt,
+#                               u = a_cmd - a_ref [m/s^2], xi = int e_p dt [m s])
+#   max_tilt_deg               deg               (0, 90)            45
+#   thrust_margin              -                 [0, 0.9]           0.2
+#   min_thrust_fraction        -                 [0, 1)             0.25
+#   max_integral_accel_m_s2    m/s^2             >= 0               2.0
+#   integral_band_m            m                 > 0 (.inf: always) 0.5
+#   max_dt_s                   s                 > 0                0.05
+# ----------------------------------------------------------------------------------------
+
+# Gains K = [K_int, K_pos, K_vel] from the continuous Riccati equation of each axis
+# (K_int = sqrt(q_int / r) exactly):
+#   xy: K = [2.00, 8.32, 5.06]   closed-loop poles -0.29, -2.39 +- 1.12i rad/s
+#   z:  K = [3.00, 11.91, 6.99]  closed-loop poles -0.30, -2.21, -4.48 rad/s
+# Why these weights: the position loop's fast poles stay near 2-4.5 rad/s, well below the
+# attitude loop's bandwidth (>= 10 rad/s for both attitude controllers), so the cascade keeps its
+# separation of time scales; the oscillatory xy pair is damped at zeta = 0.9. The altitude loop
+# is stiffer (altitude is what a flip recovery or a rotor failure costs first) and has real
+# poles so a recovery does not overshoot in z. The integral poles (~0.3 rad/s) are slow on
+# purpose: they remove steady offsets (mass and thrust-constant errors, wind, the drag of a
+# spinning hexacopter after a rotor failure) without fighting the feed-forward; with the
+# reference acceleration fed forward, tracking does not rely on them.
+xy:
+  q_int: 4.0
+  q_pos: 49.0
+  q_vel: 9.0
+  r: 1.0
+z:
+  q_int: 9.0
+  q_pos: 100.0
+  q_vel: 25.0
+  r: 1.0
+
+# 45 deg: a horizontal acceleration of up to g while holding altitude; the spiral needs 10 deg
+# and the square under 6 deg, so this only binds in recoveries, where levelling first is right.
+max_tilt_deg: 45.0
+# Fraction of n f_max (all usable rotors) kept for attitude control: |T_d| <= (1 - margin) n f_max.
+# Firefly: 6 x 6.13 x 0.8 = 29.4 N (1.95 g); after a rotor failure 4 x 6.13 x 0.8 = 19.6 N
+# (1.3 g). 20 % leaves every rotor about 1.2 N of differential thrust at full collective.
+thrust_margin: 0.2
+# Lowest vertical thrust, as a fraction of the weight: keeps the thrust axis defined and the
+# rotors spinning when the reference falls faster than ~0.75 g.
+min_thrust_fraction: 0.25
+# The integral's share of a_cmd is clamped to 2 m/s^2 per axis (0.2 g: far more than any
+# plausible model error), and it does not integrate while the command is limited (per axis:
+# xy by the tilt or norm limit, z by the vertical limits) or while |e_p| > integral_band_m.
+max_integral_accel_m_s2: 2.0
+integral_band_m: 0.5
+# Steps longer than this (restarts, gaps) are not integrated.
+max_dt_s: 0.05
