@@ -132,7 +132,8 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
       f_max_N_(vehicle.params().f_max_N) {
   const std::string err = validate(settings);
   if (!err.empty()) throw std::invalid_argument("position_lqr: " + err);
-  for (int i = 0; i < kMaxRotors; ++i) opposite_[i] = i < rotors_ ? vehicle.oppositeRotor(i) : i;
+  for (int i = 0; i < kMaxRotors; ++i)
+    opposite_[static_cast<std::size_t>(i)] = i < rotors_ ? vehicle.oppositeRotor(i) : i;
   K_.row(0) = axisLqrGain(s_.xy);
   K_.row(1) = K_.row(0);
   K_.row(2) = axisLqrGain(s_.z);
@@ -201,7 +202,7 @@ void PositionLqrController::notifyRotorFailure(int rotor) {
   failed_rotor_ = rotor;
   // The failed rotor and its opposite stop (the attitude loop zeroes the pair to keep the
   // moment balance), so only the others carry the weight.
-  const int usable = rotors_ - (opposite_[rotor] != rotor ? 2 : 1);
+  const int usable = rotors_ - (opposite_[static_cast<std::size_t>(rotor)] != rotor ? 2 : 1);
   envelope_.max_thrust_N = usable * f_max_N_ * (1.0 - s_.thrust_margin);
 }
 

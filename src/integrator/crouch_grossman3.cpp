@@ -67,8 +67,9 @@ void AttitudeIntegrator::crouchGrossman3(const Vec12& x, const Vec3& u, double h
   Df[0] = Mf;
   S[1] = Mat3::Identity() + (h * cg3::kA21) * Dw[0];
   F[1] = (h * cg3::kA21) * Df[0];
-  Dw[1] = angularAccelerationRateJacobian(v, w[1]) * S[1];
-  Df[1] = angularAccelerationRateJacobian(v, w[1]) * F[1] + Mf;
+  const Mat3 G1 = angularAccelerationRateJacobian(v, w[1]);
+  Dw[1] = G1 * S[1];
+  Df[1] = G1 * F[1] + Mf;
   S[2] = Mat3::Identity() + h * (cg3::kA31 * Dw[0] + cg3::kA32 * Dw[1]);
   F[2] = h * (cg3::kA31 * Df[0] + cg3::kA32 * Df[1]);
   const Mat3 G2 = angularAccelerationRateJacobian(v, w[2]);

@@ -28,8 +28,12 @@ std::string validate(const GovernorSettings& s) {
       << "], got " << s.release_angle_rad;
   } else if (!fraction(s.tilt_acceleration_fraction)) {
     e << "tilt_acceleration_fraction must be in (0, 1], got " << s.tilt_acceleration_fraction;
+  } else if (!fraction(s.tilt_deceleration_fraction)) {
+    e << "tilt_deceleration_fraction must be in (0, 1], got " << s.tilt_deceleration_fraction;
   } else if (!fraction(s.yaw_acceleration_fraction)) {
     e << "yaw_acceleration_fraction must be in (0, 1], got " << s.yaw_acceleration_fraction;
+  } else if (!fraction(s.yaw_deceleration_fraction)) {
+    e << "yaw_deceleration_fraction must be in (0, 1], got " << s.yaw_deceleration_fraction;
   } else if (!fraction(s.rate_fraction)) {
     e << "rate_fraction must be in (0, 1], got " << s.rate_fraction;
   } else if (!(std::isfinite(s.sticky_band_rad) && s.sticky_band_rad >= 0.0 &&
@@ -92,18 +96,20 @@ void ReferenceGovernor::reset() {
   have_sticky_ = false;
 }
 
-void ReferenceGovernor::profile(double goal, double v0, double accel, double v_cap,
+void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double v_cap,
                                 std::array<double, GovernedReference::kMaxNodes>* s,
                                 std::array<double, GovernedReference::kMaxNodes>* v) const {
   double pos = 0.0, vel = v0;
-  const double dv_max = accel * dt_;
   for (int k = 0; k <= N_; ++k) {
     (*s)[static_cast<std::size_t>(k)] = pos;
     (*v)[static_cast<std::size_t>(k)] = vel;
     // Fastest rate from which the vehicle can still stop at the goal, capped.
     const double rem = goal - pos;
-    const double v_stop = std::copysign(std::sqrt(2.0 * accel * std::abs(rem)), rem);
+    const double v_stop = std::copysign(std::sqrt(2.0 * decel * std::abs(rem)), rem);
     const double v_des = std::clamp(v_stop, -v_cap, v_cap);
+    // Speeding up (away from zero rate) uses accel, slowing down decel.
+    const bool speeding_up = std::abs(v_des) > std::abs(vel) && v_des * vel >= 0.0;
+    const double dv_max = (speeding_up ? accel : std::max(accel, decel)) * dt_;
     const double next = vel + std::clamp(v_des - vel, -dv_max, dv_max);
     pos += 0.5 * (vel + next) * dt_;
     vel = next;
@@ -171,14 +177,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double sigma = psi >= 0.0 ? 1.0 : -1.0;
 
   const double thrust = std::max(0.0, target.thrust_N);
-  const double alpha_t = settings_.tilt_acceleration_fraction *
-                         availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
-  const double alpha_y = settings_.yaw_acceleration_fraction *
-                         availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
+  const double avail_t = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
+  const double avail_y = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
   const double cap_y = settings_.rate_fraction * omega_max_.z();
-  profile(theta_t, omega_B.dot(a), alpha_t, cap_t, &s_t_, &v_t_);
-  profile(std::abs(psi), sigma * omega_B.z(), alpha_y, cap_y, &s_y_, &v_y_);
+  profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
+          settings_.tilt_deceleration_fraction * avail_t, cap_t, &s_t_, &v_t_);
+  profile(std::abs(psi), sigma * omega_B.z(), settings_.yaw_acceleration_fraction * avail_y,
+          settings_.yaw_deceleration_fraction * avail_y, cap_y, &s_y_, &v_y_);
 
   out->nodes = N_ + 1;
   out->theta_tilt = theta_t;

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "riccati_workspace.hpp"
 
@@ -300,7 +301,7 @@ void RiccatiNewton::solve(const OcpQp& qp) {
 }
 
 double RiccatiNewton::maxStep() const {
-  double alpha = 1.0;
+  double alpha = std::numeric_limits<double>::infinity();
   for (const RiccatiStage& s : stages) {
     for (int i = 0; i < s.m; ++i) {
       if (s.mask(i) <= 0.0) continue;

@@ -229,7 +229,7 @@ QpStatus RiccatiSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQp
     // Predictor: pure Newton (affine-scaling) direction.
     for (detail::RiccatiStage& s : nt.stages) s.rc = s.t.cwiseProduct(s.lam);
     nt.solve(qp);
-    const double alpha_aff = nt.maxStep();
+    const double alpha_aff = std::min(1.0, nt.maxStep());
     double mu_aff = 0.0;
     for (detail::RiccatiStage& s : nt.stages) {
       mu_aff += (s.t + alpha_aff * s.dt).cwiseProduct(s.lam + alpha_aff * s.dlam).dot(s.mask);

@@ -70,7 +70,8 @@ struct RiccatiNewton {
   bool factorize(const OcpQp& qp);
   /// With stages' rc set (complementarity residual t.lam - target), the Newton direction.
   void solve(const OcpQp& qp);
-  /// Largest alpha in (0, 1] keeping t and lam non-negative along the current direction.
+  /// Largest alpha > 0 keeping t and lam non-negative along the current direction (+inf when
+  /// no entry decreases).
   double maxStep() const;
 
   OcpQpDims dims;

@@ -147,6 +147,34 @@ Scenario makeAttitudeSweepScenario(const ScenarioOptions& options) {
   return attitudeSweepScenario(cases.front(), s, options);
 }
 
+SweepCaseResult runSweepCase(const SweepCase& c, const AttitudeSweepSettings& s,
+                             const ScenarioOptions& options, const Vehicle& model,
+                             Controller& controller, RunResult* run_out) {
+  const Scenario scenario = attitudeSweepScenario(c, s, options);
+  RunResult run = runScenario(scenario, model, controller);
+  SweepCaseResult r;
+  r.initial = c;
+  r.metrics = run.metrics;
+  const LogRow& last = run.log.rows.back();
+  r.final_position_error_m = (last.p_W - s.hover_W).norm();
+  r.final_speed_m_s = last.v_W.norm();
+  std::ostringstream why;
+  if (r.metrics.crashed) {
+    why << "crashed at t = " << last.t_s << " s";
+  } else if (!std::isfinite(r.metrics.recovery_time_s)) {
+    why << "not level and at rest at the end (tilt " << tiltOf(last.R_WB) * 180.0 / M_PI
+        << " deg, |omega| " << last.omega_B.norm() << " rad/s)";
+  } else if (!(r.final_position_error_m < s.final_position_tolerance_m)) {
+    why << "final position error " << r.final_position_error_m << " m";
+  } else if (!(r.final_speed_m_s < s.final_speed_tolerance_m_s)) {
+    why << "final speed " << r.final_speed_m_s << " m/s";
+  }
+  r.failure = why.str();
+  r.success = r.failure.empty();
+  if (run_out) *run_out = std::move(run);
+  return r;
+}
+
 SweepResult runAttitudeSweep(const AttitudeSweepSettings& s, const ScenarioOptions& options,
                              const Vehicle& model, Controller& controller,
                              const SweepProgress& progress) {
@@ -164,34 +192,12 @@ SweepResult runAttitudeSweep(const AttitudeSweepSettings& s, const ScenarioOptio
   bool worst_failed = false;
   const auto wall_start = std::chrono::steady_clock::now();
   const int total = static_cast<int>(cases.size());
+  RunResult run;
   for (const SweepCase& c : cases) {
     ScenarioOptions o = options;
     o.seed = options.seed + static_cast<std::uint64_t>(c.index);
-    const Scenario scenario = attitudeSweepScenario(c, s, o);
-    RunOptions run_options;
-    RunResult run = runScenario(scenario, model, controller, run_options);
-
-    SweepCaseResult r;
-    r.initial = c;
-    r.metrics = run.metrics;
-    const LogRow& last = run.log.rows.back();
-    r.final_position_error_m = (last.p_W - s.hover_W).norm();
-    r.final_speed_m_s = last.v_W.norm();
-    std::ostringstream why;
-    if (r.metrics.crashed) {
-      why << "crashed at t = " << last.t_s << " s";
-    } else if (!std::isfinite(r.metrics.recovery_time_s)) {
-      why << "not level and at rest at the end (tilt " << tiltOf(last.R_WB) * 180.0 / M_PI
-          << " deg, |omega| " << last.omega_B.norm() << " rad/s)";
-    } else if (!(r.final_position_error_m < s.final_position_tolerance_m)) {
-      why << "final position error " << r.final_position_error_m << " m";
-    } else if (!(r.final_speed_m_s < s.final_speed_tolerance_m_s)) {
-      why << "final speed " << r.final_speed_m_s << " m/s";
-    }
-    r.failure = why.str();
-    r.success = r.failure.empty();
+    SweepCaseResult r = runSweepCase(c, s, o, model, controller, &run);
     if (r.success) ++out.successes;
-
     for (const LogRow& row : run.log.rows) {
       times.push_back(row.compute_time_us);
       iterations.push_back(row.qp_iterations);

@@ -48,8 +48,8 @@ TEST(Hover, RecoversFromAPerturbedStart) {
   const RunResult r = fly(s, v);
   std::printf("perturbed hover: max error after 2 s %.4f m, after 3 s %.4f m\n", maxErrorAfter(r, 2.0),
               maxErrorAfter(r, 3.0));
-  EXPECT_LE(maxErrorAfter(r, 2.0), 0.03);
-  EXPECT_LE(maxErrorAfter(r, 3.0), 0.01);
+  EXPECT_LE(maxErrorAfter(r, 2.0), 0.01);
+  EXPECT_LE(maxErrorAfter(r, 3.0), 0.002);
   EXPECT_LT(std::abs(so3::heading(r.log.rows.back().R_WB)), 1e-3);
   EXPECT_FALSE(r.metrics.crashed);
   EXPECT_LT(r.metrics.recovery_time_s, 1.5);
@@ -84,7 +84,7 @@ TEST(Hover, NoiseAndDelayStayBounded) {
   EXPECT_EQ(r.metrics.command_violations, 0);
   // Noise through the asymmetric motor lag (spin-up faster than spin-down) rectifies into a
   // small mean climb that the integrator-free Lee law does not remove; a few centimetres.
-  EXPECT_LT(r.metrics.rms_position_error_m, 0.06);
+  EXPECT_LT(r.metrics.rms_position_error_m, 0.04);
   EXPECT_LT(r.metrics.rms_heading_error_rad, 0.01);
 }
 

@@ -6,6 +6,7 @@
 //   R_d = so3::desiredAttitude(T_d, psi_d),  omega_d by differential flatness from the jerk.
 // After a rotor failure the heading is freed (psi_d := current heading) and the thrust limit
 // drops to the rotors that remain; the position is still held.
+#include <array>
 #include <string>
 
 #include "so3nmpc/control/cascade.hpp"
@@ -101,7 +102,7 @@ class PositionLqrController final : public PositionController {
   double mass_kg_;
   Vec3 omega_max_;
   int rotors_;
-  int opposite_[kMaxRotors];
+  std::array<int, kMaxRotors> opposite_{};
   double f_max_N_;
   Mat3 K_;
   Vec3 integral_limit_;

@@ -44,11 +44,15 @@ struct GovernorSettings {
   /// Share of the available angular acceleration the tilt profile plans with; the rest is the
   /// NMPC's margin for feedback, motor lag and the other axes.
   double tilt_acceleration_fraction = 0.6;
-  /// Same for the heading profile.
-  double yaw_acceleration_fraction = 0.8;
+  /// Share it plans to brake with: smaller, because braking comes after the fast part, when
+  /// gyroscopic moments and the rotor lag (tau_down) eat into the margin.
+  double tilt_deceleration_fraction = 0.4;
+  /// The same two shares for the heading profile.
+  double yaw_acceleration_fraction = 0.6;
+  double yaw_deceleration_fraction = 0.4;
   /// The heading profile starts only once the tilt left to do is below this [rad]: until then
   /// every rotor's margin goes to the tilt (tilt priority).
-  double heading_after_tilt_rad = 30.0 * M_PI / 180.0;
+  double heading_after_tilt_rad = 10.0 * M_PI / 180.0;
   /// Profile rate cap as a share of the OCP's omega_max (stays clear of the soft rate limit).
   double rate_fraction = 0.7;
   /// Tilt errors within this of pi use the sticky axis [rad].
@@ -100,7 +104,7 @@ class ReferenceGovernor {
 
  private:
   /// s_k, v_k of a bang-bang profile to `goal` from rate v0.
-  void profile(double goal, double v0, double accel, double v_cap,
+  void profile(double goal, double v0, double accel, double decel, double v_cap,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
 

@@ -74,6 +74,14 @@ struct SweepCaseResult {
   double final_speed_m_s = 0.0;
 };
 
+/// Flies one case (options used as given, seed included) and judges it: success = not crashed,
+/// recovered (tilt < 10 deg and |omega| < 0.5 rad/s from some time on), and at the end within
+/// final_position_tolerance_m of hover_W and slower than final_speed_tolerance_m_s. The full
+/// run goes to *run if given.
+SweepCaseResult runSweepCase(const SweepCase& c, const AttitudeSweepSettings& s,
+                             const ScenarioOptions& options, const Vehicle& model,
+                             Controller& controller, RunResult* run = nullptr);
+
 /// The whole sweep.
 struct SweepResult {
   std::string controller;

@@ -2,6 +2,7 @@
 // differentiated numerically along smooth trajectories, on both construction branches.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <iostream>

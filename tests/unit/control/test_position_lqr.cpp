@@ -2,6 +2,7 @@
 // flatness feed-forward, rotor-failure mode, bad input and allocation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>

@@ -2,6 +2,7 @@
 // formula and heading, waypoint switching by the vehicle's distance, limits and continuity.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <vector>

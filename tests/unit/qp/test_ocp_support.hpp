@@ -1,7 +1,6 @@
 #pragma once
 // Shared by the OcpQp tests: random convex OCP-QPs and two independent reference solutions
 // built without any condensing or Riccati code (a direct KKT solve and a monolithic dense QP).
-#include <gtest/gtest.h>
 
 #include <Eigen/Dense>
 #include <cmath>

@@ -154,16 +154,41 @@ TEST(AttitudeSweepSettings, BadValuesAreNamed) {
   EXPECT_THROW(attitudeSweepCases(s, kRateLimit, 1), std::invalid_argument);
 }
 
-// A mild sweep the geometric controller flies: small tilts, no rate. Every case must succeed,
-// the bookkeeping must add up, and the worst run is kept.
-TEST(RunAttitudeSweep, MildCasesAllSucceedAndAreCounted) {
+// One case judged: a moderate tilt with some rate is recovered by the geometric controller; the
+// same run fails a position tolerance nobody could meet, and says so.
+TEST(RunSweepCase, JudgesRecoveryAndTheFinalHover) {
+  const Vehicle v(fireflyParams());
+  auto c = makeGeometricController(v);
+  AttitudeSweepSettings s;
+  s.recovery_window_s = 3.0;
+  SweepCase k;
+  k.kind = "random";
+  k.R_WB = so3::exp(0.5 * Vec3(1.0, 0.5, 0.0).normalized());
+  k.omega_B = Vec3(1.0, -1.0, 0.5);
+  RunResult run;
+  const SweepCaseResult ok = runSweepCase(k, s, {}, v, *c, &run);
+  EXPECT_TRUE(ok.success) << ok.failure;
+  EXPECT_TRUE(ok.failure.empty());
+  EXPECT_LT(ok.final_position_error_m, 0.2);
+  EXPECT_LT(ok.metrics.recovery_time_s, 1.5);
+  EXPECT_GT(ok.metrics.altitude_loss_m, 0.0);
+  EXPECT_EQ(static_cast<int>(run.log.rows.size()), static_cast<int>(std::lround(3.5 * 200)) + 1);
+
+  AttitudeSweepSettings strict = s;
+  strict.final_position_tolerance_m = 1e-9;
+  const SweepCaseResult no = runSweepCase(k, strict, {}, v, *c);
+  EXPECT_FALSE(no.success);
+  EXPECT_NE(no.failure.find("final position error"), std::string::npos) << no.failure;
+}
+
+// The geometric law is singular at exactly 180 deg (e_R = 0 there): it falls from every
+// half-turn, and the sweep must count that as failure, report it and keep a failed run's log.
+TEST(RunAttitudeSweep, CountsFailuresReportsProgressAndKeepsTheWorstRun) {
   const Vehicle v(fireflyParams());
   auto c = makeGeometricController(v);
   AttitudeSweepSettings s;
   s.random_cases = 0;
-  s.include_half_turns = true;
   s.recovery_window_s = 3.0;
-  // The geometric law is singular at exactly 180 deg: it must FAIL those, and say why.
   int calls = 0;
   const SweepResult r = runAttitudeSweep(s, {}, v, *c, [&](int done, int total, int failed) {
     ++calls;
@@ -172,6 +197,7 @@ TEST(RunAttitudeSweep, MildCasesAllSucceedAndAreCounted) {
     EXPECT_EQ(failed, done);
   });
   EXPECT_EQ(calls, 3);
+  ASSERT_EQ(r.cases.size(), 3u);
   EXPECT_EQ(r.successes, 0);
   EXPECT_DOUBLE_EQ(r.success_rate, 0.0);
   for (const SweepCaseResult& k : r.cases) {
@@ -180,19 +206,11 @@ TEST(RunAttitudeSweep, MildCasesAllSucceedAndAreCounted) {
   }
   ASSERT_TRUE(r.worst_run.has_value());
   EXPECT_TRUE(r.worst_run->metrics.crashed);
-
-  AttitudeSweepSettings mild = s;
-  mild.include_half_turns = false;
-  mild.random_cases = 4;
-  mild.rate_fraction = 0.0;
-  // Small random attitudes are not what the sweep is for, but the geometric law handles tilts
-  // up to about 90 deg; these four draws (seed 2) are all below 100 deg of rotation.
-  const SweepResult ok = runAttitudeSweep(mild, ScenarioOptions{}, v, *c);
-  int expected = 0;
-  for (const SweepCaseResult& k : ok.cases) expected += k.success ? 1 : 0;
-  EXPECT_EQ(ok.successes, expected);
-  EXPECT_DOUBLE_EQ(ok.success_rate, expected / 4.0);
-  EXPECT_EQ(ok.total_steps, 4 * (static_cast<int>(std::lround(3.5 * 200)) + 1));
+  EXPECT_GT(r.total_steps, 0);
+  EXPECT_EQ(r.controller, "geometric");
+  const auto t = sweepMetricsTable(r);
+  EXPECT_DOUBLE_EQ(valueOf(t, "success_rate"), 0.0);
+  EXPECT_DOUBLE_EQ(valueOf(t, "crashed"), 1.0);
 }
 
 TEST(SweepMetricsTable, WorstCasesMediansPooledAndSums) {
