@@ -59,7 +59,9 @@ int compareCommand(const CompareArgs& a) {
   s.progress = [&](const std::string& controller, double fraction) {
     if (controller != current) {
       bar.reset();  // ends the previous controller's line
-      bar = std::make_unique<ProgressBar>(a.scenario + "/" + controller);
+      // Single runs take seconds: a bar on a terminal only. The sweep takes minutes: always.
+      bar = std::make_unique<ProgressBar>(a.scenario + "/" + controller,
+                                          a.scenario == kAttitudeSweepName);
       current = controller;
     }
     bar->update(fraction);

@@ -8,8 +8,10 @@
 
 namespace so3nmpc::cli {
 
-ProgressBar::ProgressBar(std::string label)
-    : label_(std::move(label)), tty_(isatty(STDERR_FILENO) == 1) {}
+ProgressBar::ProgressBar(std::string label, bool lines_when_not_a_terminal)
+    : label_(std::move(label)),
+      tty_(isatty(STDERR_FILENO) == 1),
+      lines_(lines_when_not_a_terminal) {}
 
 ProgressBar::~ProgressBar() { finish(); }
 
@@ -26,7 +28,7 @@ void ProgressBar::update(double fraction, const std::string& detail) {
     std::fprintf(stderr, "\r\033[K%s [%s] %5.1f%% %s", label_.c_str(), bar.c_str(), 100.0 * f,
                  detail.c_str());
     open_ = true;
-  } else {
+  } else if (lines_) {
     const int tenth = static_cast<int>(std::floor(f * 10.0));
     if (tenth == last_tenth_) return;
     last_tenth_ = tenth;

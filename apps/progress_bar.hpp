@@ -1,13 +1,14 @@
 #pragma once
 // A fraction-done bar on stderr for batch commands (sweep, compare): redrawn in place on a
-// terminal, one line per tenth otherwise (logs, CI), so progress is visible either way.
+// terminal; when stderr is not a terminal (logs, CI), one line per tenth if asked for, else
+// nothing.
 #include <string>
 
 namespace so3nmpc::cli {
 
 class ProgressBar {
  public:
-  explicit ProgressBar(std::string label);
+  explicit ProgressBar(std::string label, bool lines_when_not_a_terminal = true);
   ~ProgressBar();
   ProgressBar(const ProgressBar&) = delete;
   ProgressBar& operator=(const ProgressBar&) = delete;
@@ -20,6 +21,7 @@ class ProgressBar {
  private:
   std::string label_;
   bool tty_;
+  bool lines_;
   bool open_ = false;
   int last_tenth_ = -1;
   int last_permille_ = -1;

@@ -365,7 +365,7 @@ void DenseQpSolver::finish(const DenseQp& qp, QpStatus s) {
   if (s != QpStatus::kInfeasible) {
     for (int j = 0; j < q; ++j) {
       const int k = active_index_[j];
-      const double y = active_side_[j] == static_cast<int>(Side::kUpper) ? u_[j] : -u_[j];
+      const double y = active_side_[j] == static_cast<int>(Side::kUpper) ? -u_[j] : u_[j];
       if (k < nv_) {
         y_bounds_[k] = y;
       } else {

@@ -68,6 +68,7 @@ CompareResult compareControllers(const std::string& scenario, const Vehicle& mod
         col.metrics.emplace_back("detection_time_s", col.run->detection_time_s);
       }
     }
+    if (settings.progress) settings.progress(name, 1.0);
     out.columns.push_back(std::move(col));
   }
   return out;
