@@ -21,6 +21,9 @@ ProgressLine::~ProgressLine() { finish(); }
 
 void ProgressLine::update(double t_s) {
   if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (shown_ && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  last_draw_ = now;
   const double pct = duration_s_ > 0.0 ? 100.0 * t_s / duration_s_ : 100.0;
   std::fprintf(stderr, "\r%s  t = %6.2f / %.2f s  %3.0f%%", label_.c_str(), t_s, duration_s_, pct);
   std::fflush(stderr);

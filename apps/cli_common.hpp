@@ -1,5 +1,6 @@
 #pragma once
 // Pieces the subcommands share: the vehicle option and the terminal progress line.
+#include <chrono>
 #include <string>
 
 #include "so3nmpc/model/vehicle_params.hpp"
@@ -20,6 +21,7 @@ class ProgressLine {
   ProgressLine& operator=(const ProgressLine&) = delete;
 
   bool enabled() const { return enabled_; }
+  /// Redraws at most every 100 ms of wall time.
   void update(double t_s);
   /// Clears the line (also done by the destructor).
   void finish();
@@ -29,6 +31,7 @@ class ProgressLine {
   double duration_s_;
   bool enabled_;
   bool shown_ = false;
+  std::chrono::steady_clock::time_point last_draw_{};
 };
 
 }  // namespace so3nmpc::cli

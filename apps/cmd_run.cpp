@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 
 #include "cli_common.hpp"
@@ -30,6 +31,31 @@ struct RunArgs {
   bool noise = false;
   double delay_ms = 0.0;
 };
+
+/// A number check with a message in the option's units (CLI11's own range check prints the
+/// whole double range).
+CLI::Validator numberIn(double lo, double hi, bool lo_open, const std::string& unit) {
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        std::size_t used = 0;
+        double v = 0.0;
+        try {
+          v = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !std::isfinite(v))
+          return "expected a number of " + unit + ", got '" + text + "'";
+        if ((lo_open ? v <= lo : v < lo) || v > hi) {
+          std::ostringstream e;
+          e << "must be in " << (lo_open ? "(" : "[") << lo << ", " << hi << "] " << unit
+            << ", got " << text;
+          return e.str();
+        }
+        return "";
+      },
+      unit);
+}
 
 std::string fmtOptional(double v, const char* format) {
   if (!std::isfinite(v)) return "-";
@@ -102,10 +128,10 @@ Command addRunCommand(CLI::App& parent) {
   app->add_option("--out", args->out, "Output directory (default: out/SCENARIO_CONTROLLER)");
   app->add_option("--seed", args->seed, "Seed of the sensor noise")->capture_default_str();
   app->add_option("--duration", args->duration_s, "Simulated time [s] (default: the scenario's)")
-      ->check(CLI::PositiveNumber);
+      ->check(numberIn(0.0, 1e6, true, "seconds"));
   app->add_flag("--noise", args->noise, "Add typical state-estimate noise");
   app->add_option("--delay-ms", args->delay_ms, "State-estimate delay [ms]")
-      ->check(CLI::Range(0.0, 1000.0))
+      ->check(numberIn(0.0, 1000.0, false, "milliseconds"))
       ->capture_default_str();
   return {app, [args] { return runCommand(*args); }};
 }

@@ -8,8 +8,9 @@
 # Environment: SO3NMPC (the CLI, default build/release/bin/so3nmpc), CONTROLLERS (default
 # "nmpc geometric"), SWEEP_COUNT (random sweep cases, default 1000; 0 skips the sweep), PYTHON
 # (an interpreter with matplotlib; default: python3 if it has it, else /usr/bin/python3),
-# WORK (where the runs' logs go, default out/figures). Figures: docs/figures/SCENARIO_CONTROLLER_
-# {position,path3d,thrusts,solver,attitude}.png and attitude_sweep_CONTROLLER_recovery.png.
+# WORK (where the runs' logs go, default out/figures). Figures (tools/plot_log.py, plot_sweep.py):
+# docs/figures/SCENARIO_CONTROLLER_{position,attitude,rates,thrusts,compute_time,path3d}.png
+# and attitude_sweep_CONTROLLER_recovery.png.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -42,7 +43,7 @@ for scenario in flip_recovery spiral square square_rotor_failure; do
   for controller in $controllers; do
     dir="$work/${scenario}_${controller}"
     "$cli" run "$scenario" --controller "$controller" --out "$dir"
-    "$py" tools/plot_paper.py "$dir/log.csv" --out "$figures" --prefix "${scenario}_${controller}"
+    "$py" tools/plot_log.py "$dir/log.csv" --out "$figures" --prefix "${scenario}_${controller}_"
   done
 done
 

@@ -57,6 +57,7 @@ DenseQpSolver::DenseQpSolver(int nv, int nc, DenseQpSettings s)
   Ax_ = Eigen::VectorXd::Zero(nc);
   lin_ = Eigen::VectorXd::Zero(nv);
   x_prox_ = Eigen::VectorXd::Zero(nv);
+  prox_step_ = Eigen::VectorXd::Zero(nv);
   d_ = Eigen::VectorXd::Zero(nv);
   z_ = Eigen::VectorXd::Zero(nv);
   r_ = Eigen::VectorXd::Zero(nv);
@@ -298,6 +299,69 @@ QpStatus DenseQpSolver::solveSubproblem(const DenseQp& qp) {
 // ---------------------------------------------------------------------------------------------
 // Driver
 
+double DenseQpSolver::rayLength(const DenseQp& qp, const Eigen::VectorXd& dir) {
+  // Longest t ≥ 0 with x_ + t·dir feasible for every inactive constraint (active ones stay
+  // satisfied: dir lies in their null space).
+  double t = kInf;
+  const double scale = dir.lpNorm<Eigen::Infinity>();
+  const double eps = 1e-12 * scale;
+  auto limit = [&](double v, double rate, double lo, double hi, double norm) {
+    if (rate < -eps * norm && lo > -kInf) t = std::min(t, std::max(0.0, (v - lo) / -rate));
+    if (rate > eps * norm && hi < kInf) t = std::min(t, std::max(0.0, (hi - v) / rate));
+  };
+  for (int k = 0; k < nv_; ++k) {
+    if (state_[k] == static_cast<int>(Side::kNone)) limit(x_[k], dir[k], qp.lb[k], qp.ub[k], 1.0);
+  }
+  if (nc_ > 0) Ax_.noalias() = At_.transpose() * x_;
+  for (int i = 0; i < nc_; ++i) {
+    if (state_[nv_ + i] != static_cast<int>(Side::kNone)) continue;
+    limit(Ax_[i], At_.col(i).dot(dir), qp.lbA[i], qp.ubA[i], row_norm_[i]);
+  }
+  return t;
+}
+
+QpStatus DenseQpSolver::proximalIterations(const DenseQp& qp) {
+  const double target = settings_.stationarity_tolerance * std::max(1.0, qp.g.lpNorm<Eigen::Infinity>());
+  int repeats = 0;
+  prox_step_.setZero();
+  while (prox_iterations_ < settings_.max_prox_iterations) {
+    lin_ = qp.g - rho_ * x_prox_;
+    ++prox_iterations_;
+    const int changes = iterations_;
+    const QpStatus s = solveSubproblem(qp);
+    if (s != QpStatus::kSolved) return s;
+    // The stationarity residual of x_ for the original problem is ρ(x_ − x_prox_).
+    work_ = x_ - x_prox_;
+    const double step = work_.lpNorm<Eigen::Infinity>();
+    x_prox_ = x_;
+    if (rho_ * step <= target) return QpStatus::kSolved;
+
+    // The same step again on the same active set is a ray of zero curvature on the active face
+    // (the proximal map is the identity along it). Jump along it to the first constraint it
+    // meets; if none does and the objective decreases along it, the QP is unbounded below.
+    const bool same = iterations_ == changes &&
+                      (work_ - prox_step_).lpNorm<Eigen::Infinity>() <= 1e-9 * step;
+    prox_step_ = work_;
+    repeats = same ? repeats + 1 : 0;
+    if (repeats < 2) continue;
+    repeats = 0;
+    const double t = rayLength(qp, prox_step_);
+    if (t == kInf) {
+      z_.noalias() = qp.H * x_;
+      if ((z_ + qp.g).dot(prox_step_) < 0.0) {
+        std::snprintf(message_.data(), message_.size(),
+                      "unbounded below: a feasible ray of zero curvature decreases the objective");
+        return QpStatus::kIterationLimit;
+      }
+      continue;
+    }
+    x_prox_ += t * prox_step_;
+  }
+  std::snprintf(message_.data(), message_.size(), "%d proximal iterations without stationarity",
+                prox_iterations_);
+  return QpStatus::kIterationLimit;
+}
+
 bool DenseQpSolver::prepareHessian(const DenseQp& qp) {
   return validateSizes(qp) && validateHessian(qp) && factorise(qp);
 }
@@ -337,21 +401,7 @@ QpStatus DenseQpSolver::solve(const DenseQp& qp, bool hessian_unchanged) {
     prox_iterations_ = 1;
     s = solveSubproblem(qp);
   } else {
-    const double target = settings_.stationarity_tolerance * std::max(1.0, qp.g.lpNorm<Eigen::Infinity>());
-    while (prox_iterations_ < settings_.max_prox_iterations) {
-      lin_ = qp.g - rho_ * x_prox_;
-      ++prox_iterations_;
-      s = solveSubproblem(qp);
-      if (s != QpStatus::kSolved) break;
-      const double step = (x_ - x_prox_).lpNorm<Eigen::Infinity>();
-      x_prox_ = x_;
-      if (rho_ * step <= target) break;
-      s = QpStatus::kIterationLimit;
-    }
-    if (s == QpStatus::kIterationLimit && prox_iterations_ >= settings_.max_prox_iterations) {
-      std::snprintf(message_.data(), message_.size(),
-                    "%d proximal iterations without stationarity", prox_iterations_);
-    }
+    s = proximalIterations(qp);
   }
   finish(qp, s);
   return status_;
@@ -365,7 +415,7 @@ void DenseQpSolver::finish(const DenseQp& qp, QpStatus s) {
   if (s != QpStatus::kInfeasible) {
     for (int j = 0; j < q; ++j) {
       const int k = active_index_[j];
-      const double y = active_side_[j] == static_cast<int>(Side::kUpper) ? -u_[j] : u_[j];
+      const double y = active_side_[j] == static_cast<int>(Side::kUpper) ? u_[j] : -u_[j];
       if (k < nv_) {
         y_bounds_[k] = y;
       } else {

@@ -92,7 +92,9 @@ class DenseQpSolver {
   void resetWarmStart();
 
   /// Primal solution of the last solve (kIterationLimit/kInfeasible: the last dual iterate;
-  /// kInvalidInput leaves it as it was).
+  /// kInvalidInput leaves it as it was). kIterationLimit is also returned, early and with a
+  /// message() saying so, when H is singular and the objective is unbounded below on the
+  /// feasible set (there is no solution to return).
   const Eigen::VectorXd& x() const { return x_; }
   /// Bound multipliers (nv), sign convention at the top of this header.
   const Eigen::VectorXd& yBounds() const { return y_bounds_; }
@@ -137,6 +139,10 @@ class DenseQpSolver {
   /// One strictly convex subproblem with linear term lin_, from the current active set.
   QpStatus solveSubproblem(const DenseQp& qp);
   QpStatus dualIterations(const DenseQp& qp);
+  /// The proximal-point outer loop around solveSubproblem (H singular).
+  QpStatus proximalIterations(const DenseQp& qp);
+  /// Largest t ≥ 0 keeping x_ + t·dir feasible for the inactive constraints (inf if unlimited).
+  double rayLength(const DenseQp& qp, const Eigen::VectorXd& dir);
   /// x_, u_ from the current active set; then drop negative inequality multipliers.
   void equalitySolutionAndDrop(const DenseQp& qp);
   /// Most violated inactive constraint (index, side); false if none.
@@ -175,6 +181,7 @@ class DenseQpSolver {
   Eigen::VectorXd Ax_;
   Eigen::VectorXd lin_;       // linear term of the current subproblem
   Eigen::VectorXd x_prox_;
+  Eigen::VectorXd prox_step_;  // x_{k+1} − x_k of the last proximal iteration
   Eigen::VectorXd d_, z_, r_, work_;
 
   Eigen::VectorXd x_;

@@ -306,8 +306,18 @@ TEST(DenseQpRandom, SolveNeverAllocates) {
   DenseQp invalid = qp;
   invalid.g[3] = std::numeric_limits<double>::quiet_NaN();
 
+  // A ray of zero curvature, unbounded and then stopped by a far bound.
+  DenseQp ray(2, 0);
+  ray.H(1, 1) = 1.0;
+  ray.g << -1, 0;
+  ray.lb << 0, -1;
+  ray.ub << kInf, 1;
+  DenseQp far_bound = ray;
+  far_bound.ub[0] = 1e9;
+  DenseQpSolver small(2, 0);
+
   DenseQpSolver s(60, 100);
-  QpStatus st[8];
+  QpStatus st[10];
   double sink = 0.0;
   {
     so3nmpc::testing::AllocationGuard guard;
@@ -321,6 +331,8 @@ TEST(DenseQpRandom, SolveNeverAllocates) {
     st[6] = s.solve(invalid);
     s.resetWarmStart();
     st[7] = s.solve(qp);
+    st[8] = small.solve(ray);
+    st[9] = small.solve(far_bound);
     const auto k = s.kkt(qp);
     sink = k.stationarity + s.x()[0] + s.yBounds()[0] + s.yConstraints()[0] + s.objective();
     EXPECT_EQ(guard.count(), 0u);
@@ -334,6 +346,8 @@ TEST(DenseQpRandom, SolveNeverAllocates) {
   EXPECT_EQ(st[5], QpStatus::kInfeasible);
   EXPECT_EQ(st[6], QpStatus::kInvalidInput);
   EXPECT_EQ(st[7], QpStatus::kSolved);
+  EXPECT_EQ(st[8], QpStatus::kIterationLimit);
+  EXPECT_EQ(st[9], QpStatus::kSolved);
 }
 
 }  // namespace

@@ -127,6 +127,24 @@ TEST(DenseQpSmall, LinearProgramVertex) {
   expectKkt(qp, s, 1e-9);
 }
 
+TEST(DenseQpSmall, BealeDegenerateLpTerminates) {
+  // Beale's LP, on which the simplex method with Dantzig's rule cycles at the degenerate origin:
+  // min −¾x0 + 20x1 − ½x2 + 6x3  s.t.  ¼x0 − 8x1 − x2 + 9x3 ≤ 0,  ½x0 − 12x1 − ½x2 + 3x3 ≤ 0,
+  // 0 ≤ x, x2 ≤ 1. Optimum x = (1, 0, 1, 0), objective −5/4.
+  DenseQp qp(4, 2);
+  qp.g << -0.75, 20, -0.5, 6;
+  qp.A << 0.25, -8, -1, 9, 0.5, -12, -0.5, 3;
+  qp.ubA << 0, 0;
+  qp.lb.setZero();
+  qp.ub[2] = 1.0;
+  DenseQpSolver s(4, 2);
+  ASSERT_EQ(s.solve(qp), QpStatus::kSolved) << s.message();
+  EXPECT_LT((s.x() - Eigen::Vector4d(1, 0, 1, 0)).norm(), 1e-9);
+  EXPECT_NEAR(s.objective(), -1.25, 1e-9);
+  EXPECT_LT(s.iterations(), 30);
+  expectKkt(qp, s, 1e-9);
+}
+
 TEST(DenseQpSmall, RankDeficientHessian) {
   // H = diag(1, 0), g = (−1, 1), x1 ≥ −2: x0 from the curvature, x1 pushed onto its bound.
   DenseQp qp(2, 0);
@@ -151,6 +169,41 @@ TEST(DenseQpSmall, RankDeficientHessian) {
   EXPECT_LE(s.x()[0], 0.5 + 1e-12);
   EXPECT_NEAR(s.objective(), -2.0, 1e-12);
   expectKkt(qp, s, 1e-9);
+}
+
+TEST(DenseQpSmall, ZeroCurvatureRays) {
+  // min −x0 + ½x1² with x1 ∈ [−1, 1], x0 ≥ 0 and no upper bound on x0: unbounded below. The
+  // proximal loop must notice the repeated step instead of running out its budget.
+  DenseQp qp(2, 1);
+  qp.H(1, 1) = 1.0;
+  qp.g << -1, 0;
+  qp.lb << 0, -1;
+  qp.ub << kInf, 1;
+  qp.A << 1, 1;  // x0 + x1 ≥ −5: inactive along the ray
+  qp.lbA << -5;
+  DenseQpSolver s(2, 1);
+  EXPECT_EQ(s.solve(qp), QpStatus::kIterationLimit);
+  EXPECT_NE(std::strstr(s.message(), "unbounded"), nullptr) << s.message();
+  EXPECT_LT(s.proxIterations(), 10);
+
+  // A far bound ends the ray: the solver jumps to it instead of creeping 1/ρ per iteration.
+  qp.ub[0] = 1e9;
+  ASSERT_EQ(s.solve(qp), QpStatus::kSolved) << s.message();
+  EXPECT_NEAR(s.x()[0], 1e9, 1e-6);
+  EXPECT_NEAR(s.x()[1], 0.0, 1e-9);
+  EXPECT_NEAR(s.objective(), -1e9, 1e-6);
+  EXPECT_LT(s.proxIterations(), 10);
+  expectKkt(qp, s, 1e-9);
+
+  // The same along a general row: x0 + x1 ≤ 1e8 stops it.
+  qp.ub[0] = kInf;
+  qp.lbA[0] = -kInf;
+  qp.ubA[0] = 1e8;
+  s.resetWarmStart();
+  ASSERT_EQ(s.solve(qp), QpStatus::kSolved) << s.message();
+  EXPECT_NEAR(s.x()[0] + s.x()[1], 1e8, 1e-7);  // a few ulps at 1e8
+  EXPECT_LT(s.proxIterations(), 10);
+  expectKkt(qp, s, 1e-7);
 }
 
 TEST(DenseQpSmall, DuplicateAndDependentRows) {

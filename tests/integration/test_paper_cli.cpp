@@ -1,0 +1,137 @@
+// The CLI for the paper's experiments: `compare` prints the side-by-side table and writes
+// compare.json / compare.csv and each controller's files; `sweep` (and `run attitude_sweep`)
+// write metrics.json with success_rate and sweep.csv; bad names exit 2 naming them.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+int countLines(const std::string& s) {
+  int n = 0;
+  for (char c : s) n += c == '\n';
+  return n;
+}
+
+class PaperCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (std::string(SO3NMPC_CLI_PATH).empty()) GTEST_SKIP() << "CLI not built";
+    dir_ = fs::temp_directory_path() /
+           ("so3nmpc_paper_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+  Result run(const std::string& args) {
+    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
+    const std::string cmd = std::string(SO3NMPC_CLI_PATH) + " " + args + " > " + out.string() +
+                            " 2> " + err.string() + " < /dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  fs::path dir_;
+};
+
+TEST_F(PaperCli, ListShowsThePaperScenarios) {
+  const Result r = run("list");
+  ASSERT_EQ(r.code, 0);
+  for (const char* name :
+       {"flip_recovery", "spiral", "square", "square_rotor_failure", "attitude_sweep"})
+    EXPECT_NE(r.out.find(name), std::string::npos) << name;
+}
+
+TEST_F(PaperCli, CompareWritesTheTableJsonCsvAndEachRun) {
+  const fs::path out = dir_ / "cmp";
+  const Result r =
+      run("compare square_rotor_failure --controllers geometric --duration 6 --out " +
+          out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  // The table: a header with the controller, one line per metric.
+  EXPECT_NE(r.out.find("geometric"), std::string::npos) << r.out;
+  for (const char* m : {"altitude_loss_m", "recovery_time_s", "rms_position_error_m",
+                        "max_position_error_m", "rms_heading_error_rad", "crashed",
+                        "solve_time_us.median", "solve_time_us.p99", "solve_time_us.max",
+                        "qp_iterations.median", "qp_iterations.max", "relaxed_steps",
+                        "thrust_saturated_fraction", "detected_rotor", "detection_time_s"}) {
+    EXPECT_NE(r.out.find(m), std::string::npos) << m;
+  }
+  const std::string json = slurp(out / "compare.json");
+  EXPECT_NE(json.find("\"scenario\": \"square_rotor_failure\""), std::string::npos) << json;
+  EXPECT_NE(json.find("\"controllers\": ["), std::string::npos);
+  EXPECT_NE(json.find("\"rms_position_error_m\""), std::string::npos);
+  EXPECT_NE(json.find("\"detected_rotor\": 0"), std::string::npos);
+  const std::string csv = slurp(out / "compare.csv");
+  EXPECT_EQ(csv.substr(0, csv.find('\n')), "metric,geometric");
+  EXPECT_NE(csv.find("\nrms_position_error_m,"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "geometric" / "log.csv"));
+  EXPECT_TRUE(fs::exists(out / "geometric" / "metrics.json"));
+  // 6 s at 200 Hz plus the final state.
+  EXPECT_EQ(countLines(slurp(out / "geometric" / "log.csv")), 1 + 1201);
+}
+
+TEST_F(PaperCli, CompareRejectsAnUnknownControllerByName) {
+  const Result r = run("compare hover --controllers geometric,bogus --out " +
+                       (dir_ / "x").string());
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("'bogus'"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "x" / "compare.json"));
+  EXPECT_EQ(run("compare nowhere --controllers geometric").code, 2);
+}
+
+TEST_F(PaperCli, SweepWritesSuccessRateAndOneRowPerCase) {
+  const fs::path out = dir_ / "sweep";
+  const Result r = run("sweep --controller geometric --count 4 --window 1 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("success_rate"), std::string::npos) << r.out;
+  EXPECT_NE(r.err.find("7/7 cases"), std::string::npos) << r.err;  // the progress bar
+  const std::string json = slurp(out / "metrics.json");
+  EXPECT_NE(json.find("\"success_rate\":"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"cases\": 7"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"failures\":"), std::string::npos);
+  // Header, the 3 half-turns and 4 random cases.
+  const std::string csv = slurp(out / "sweep.csv");
+  EXPECT_EQ(countLines(csv), 1 + 7);
+  EXPECT_NE(csv.find("\n0,half_turn_x,"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out / "log.csv"));
+}
+
+TEST_F(PaperCli, RunAttitudeSweepFliesTheSweep) {
+  const fs::path out = dir_ / "run_sweep";
+  // The whole default sweep (1003 cases), each cut to 0.05 s after the attitude is set.
+  const Result r =
+      run("run attitude_sweep --controller geometric --duration 0.05 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = slurp(out / "metrics.json");
+  EXPECT_NE(json.find("\"success_rate\":"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"cases\": 1003"), std::string::npos) << json;
+}
+
+}  // namespace

@@ -1,0 +1,140 @@
+// The targets for the paper's experiments, Firefly, plant with motor lag:
+//  NMPC, no noise: flip_recovery altitude_loss_m <= 1.8 and recovery_time_s <= 1.5; spiral
+//  rms_position_error_m <= 0.05; square_rotor_failure not crashed, rms <= 0.3, rotor 0 detected;
+//  attitude_sweep (20 random cases + the 3 exact half-turns here) success_rate = 1.
+//  NMPC with state noise and a 5 ms delay: none crashes, the failure is still found.
+//  Geometric baseline: what it must do (spiral, square, failure) and must never do (command
+//  outside the rotor bounds, even while falling from the flip it cannot recover from).
+// Every run prints its metrics (the numbers in docs/experiments.md come from the CLI).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "so3nmpc/scenario/controller_factory.hpp"
+#include "so3nmpc/scenario/registry.hpp"
+#include "so3nmpc/scenario/runner.hpp"
+#include "so3nmpc/scenario/sweep.hpp"
+
+namespace so3nmpc {
+namespace {
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+
+ScenarioOptions noisyDelayed() {
+  ScenarioOptions o;
+  o.noise = true;
+  o.delay_s = 0.005;
+  return o;
+}
+
+RunResult fly(const std::string& scenario, const std::string& controller,
+              const ScenarioOptions& o = {}) {
+  auto c = makeController(controller, firefly());
+  const RunResult r = runScenario(makeScenario(scenario, o), firefly(), *c);
+  const Metrics& m = r.metrics;
+  std::printf(
+      "%s/%s%s: alt loss %.3f m, recovery %.3f s, rms %.4f m, max %.4f m, heading rms %.3f rad, "
+      "%s, solve median %.1f us p99 %.1f us, detected rotor %d at %.3f s\n",
+      scenario.c_str(), controller.c_str(), o.noise ? " (noise, 5 ms)" : "", m.altitude_loss_m,
+      m.recovery_time_s, m.rms_position_error_m, m.max_position_error_m, m.rms_heading_error_rad,
+      m.crashed ? "CRASHED" : "no crash", m.solve_time_us.median, m.solve_time_us.p99,
+      r.detected_rotor, r.detection_time_s);
+  return r;
+}
+
+// ------------------------------------------------------------------------------------- NMPC
+TEST(PaperTargetsNmpc, FlipRecoveryLosesAtMost1_8mAndRecoversWithin1_5s) {
+  const RunResult r = fly("flip_recovery", "nmpc");
+  const Metrics& m = r.metrics;
+  EXPECT_FALSE(m.crashed);
+  EXPECT_LE(m.altitude_loss_m, 1.8);
+  EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
+  EXPECT_EQ(m.command_violations, 0);
+  // Back at the hover point by the end.
+  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 0.5);
+}
+
+TEST(PaperTargetsNmpc, SpiralTrackedWithin5cmRms) {
+  const Metrics m = fly("spiral", "nmpc").metrics;
+  EXPECT_FALSE(m.crashed);
+  EXPECT_LE(m.rms_position_error_m, 0.05);
+  EXPECT_LE(m.rms_heading_error_rad, 0.1);
+  EXPECT_EQ(m.command_violations, 0);
+}
+
+TEST(PaperTargetsNmpc, SquareFlown) {
+  const RunResult r = fly("square", "nmpc");
+  EXPECT_FALSE(r.metrics.crashed);
+  EXPECT_LE(r.metrics.rms_position_error_m, 0.1);
+  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 1)).norm(), 0.05);  // back at the start
+}
+
+TEST(PaperTargetsNmpc, SquareRotorFailureKeepsPosition) {
+  const RunResult r = fly("square_rotor_failure", "nmpc");
+  const Metrics& m = r.metrics;
+  EXPECT_FALSE(m.crashed);
+  EXPECT_LE(m.rms_position_error_m, 0.3);
+  EXPECT_EQ(r.detected_rotor, 0);
+  EXPECT_GT(r.detection_time_s, 5.0);
+  EXPECT_LT(r.detection_time_s, 5.2);
+  EXPECT_EQ(m.command_violations, 0);
+  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 1)).norm(), 0.3);
+}
+
+TEST(PaperTargetsNmpc, AttitudeSweepAllCasesRecover) {
+  auto c = makeController("nmpc", firefly());
+  AttitudeSweepSettings s;
+  s.random_cases = 20;
+  const SweepResult r = runAttitudeSweep(s, {}, firefly(), *c);
+  for (const SweepCaseResult& k : r.cases) {
+    EXPECT_TRUE(k.success) << "case " << k.initial.index << " (" << k.initial.kind
+                           << "): " << k.failure;
+  }
+  EXPECT_DOUBLE_EQ(r.success_rate, 1.0);
+  std::printf("attitude_sweep/nmpc (%zu cases): success_rate %.3f, solve median %.1f us\n",
+              r.cases.size(), r.success_rate, r.solve_time_us.median);
+}
+
+TEST(PaperTargetsNmpc, WithNoiseAndDelayNothingCrashesAndTheFailureIsFound) {
+  const ScenarioOptions o = noisyDelayed();
+  const Metrics flip = fly("flip_recovery", "nmpc", o).metrics;
+  EXPECT_FALSE(flip.crashed);
+  EXPECT_TRUE(std::isfinite(flip.recovery_time_s));
+  const Metrics spiral = fly("spiral", "nmpc", o).metrics;
+  EXPECT_FALSE(spiral.crashed);
+  EXPECT_LE(spiral.rms_position_error_m, 0.1);
+  const RunResult failure = fly("square_rotor_failure", "nmpc", o);
+  EXPECT_FALSE(failure.metrics.crashed);
+  EXPECT_EQ(failure.detected_rotor, 0);
+  EXPECT_LE(failure.metrics.rms_position_error_m, 0.3);
+}
+
+// -------------------------------------------------------------------------------- geometric
+TEST(PaperBaselineGeometric, TracksTheSpiralAndTheSquareAndSurvivesTheFailure) {
+  const Metrics spiral = fly("spiral", "geometric").metrics;
+  EXPECT_FALSE(spiral.crashed);
+  EXPECT_LE(spiral.rms_position_error_m, 0.1);
+  const Metrics square = fly("square", "geometric").metrics;
+  EXPECT_FALSE(square.crashed);
+  EXPECT_LE(square.rms_position_error_m, 0.1);
+  const RunResult failure = fly("square_rotor_failure", "geometric");
+  EXPECT_FALSE(failure.metrics.crashed);
+  EXPECT_EQ(failure.detected_rotor, 0);
+  EXPECT_LE(failure.metrics.rms_position_error_m, 0.3);
+}
+
+TEST(PaperBaselineGeometric, FlipCommandsStayInsideTheRotorBounds) {
+  // Lee's e_R vanishes at exactly 180 deg, so the baseline does not turn over and falls; what
+  // it sends while falling must still be a valid command.
+  const RunResult r = fly("flip_recovery", "geometric");
+  EXPECT_EQ(r.metrics.command_violations, 0);
+  EXPECT_EQ(r.metrics.failed_steps, 0);
+}
+
+}  // namespace
+}  // namespace so3nmpc
