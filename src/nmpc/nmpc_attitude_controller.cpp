@@ -37,6 +37,19 @@ double seconds(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double>(d).count();
 }
 
+/// The attitude with R_d's thrust axis and the heading closest to R's: the smallest rotation
+/// taking b3 onto b3_d, applied to R. Used when the heading is free: replacing only the weight
+/// would not do, because e_R's tilt part fades as the heading difference grows (it vanishes
+/// at 180 deg of heading difference).
+Mat3 withHeadingOf(const Mat3& R_d, const Mat3& R, int roll_axis) {
+  const Vec3 b3 = R.col(2), b3d = R_d.col(2);
+  const Vec3 c = b3.cross(b3d);
+  const double angle = std::atan2(c.norm(), b3.dot(b3d));
+  if (c.norm() > 1e-9) return so3::exp(angle * c.normalized()) * R;
+  if (b3.dot(b3d) > 0.0) return R;
+  return so3::exp(M_PI * Vec3(R.col(roll_axis))) * R;  // antiparallel: roll over
+}
+
 }  // namespace
 
 std::string validate(const NmpcControllerSettings& s) {
@@ -66,6 +79,7 @@ NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
       f_max_(vehicle.fMax()),
       u_(RotorVec::Zero(vehicle.rotorCount())) {
   last_target_.thrust_N = vehicle.mass() * kGravity;
+  roll_axis_ = vehicle.inertia()(0, 0) <= vehicle.inertia()(1, 1) ? 0 : 1;
   updateBounds();
 }
 
@@ -152,6 +166,11 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;
+      if (p.free_heading) {
+        const Mat3 R_free = withHeadingOf(p.R_d, R, roll_axis_);
+        p.omega_d = R_free.transpose() * (p.R_d * p.omega_d);  // same rate, new frame
+        p.R_d = R_free;
+      }
     }
     p.cone_cos_min = cone;
     if (governed && k == ocp_.N()) {

@@ -121,7 +121,10 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
                              GovernedReference* out) {
   if (!settings_.enabled) return false;
   const Mat3 E = R.transpose() * target.R_d;  // the error in the body frame of R
-  const double theta = so3::angle(E);
+  // With a free heading only the tilt is an error.
+  const double theta = target.free_heading
+                           ? std::atan2(E.col(2).head<2>().norm(), E(2, 2))
+                           : so3::angle(E);
   if (engaged_ && theta < settings_.release_angle_rad) {
     reset();
     return false;

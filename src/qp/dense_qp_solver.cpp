@@ -157,8 +157,7 @@ void DenseQpSolver::initialiseActiveSet(const DenseQp& qp) {
   }
 }
 
-void DenseQpSolver::equalitySolutionAndDrop(const DenseQp& qp) {
-  (void)qp;
+void DenseQpSolver::equalitySolutionAndDrop() {
   while (true) {
     factor_.solveEquality(lin_, active_rhs_, x_, u_, work_);
     const int q = factor_.size();
@@ -280,7 +279,7 @@ QpStatus DenseQpSolver::dualIterations(const DenseQp& qp) {
 }
 
 QpStatus DenseQpSolver::solveSubproblem(const DenseQp& qp) {
-  equalitySolutionAndDrop(qp);
+  equalitySolutionAndDrop();
   // The incremental updates of x and u drift by round-off; recomputing them from the final
   // active set and re-checking is cheap (O(n²)) and repeated at most a few times.
   constexpr int kRefinements = 3;
@@ -288,7 +287,7 @@ QpStatus DenseQpSolver::solveSubproblem(const DenseQp& qp) {
     const QpStatus s = dualIterations(qp);
     if (s != QpStatus::kSolved) return s;
     const int before = iterations_;
-    equalitySolutionAndDrop(qp);
+    equalitySolutionAndDrop();
     int p = 0;
     Side side = Side::kNone;
     if (iterations_ == before && !mostViolated(qp, p, side)) return QpStatus::kSolved;

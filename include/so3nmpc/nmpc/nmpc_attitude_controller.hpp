@@ -9,8 +9,10 @@
 // which the extrapolation compensates for a constant-rate target.
 // notifyRotorFailure(i): rotor i gets the bound [0, 0]; U_ss = |T_d|/4 on the four rotors that
 // remain after also taking out the opposite rotor (the quadrotor that is left flies without a
-// yaw-moment bias); the heading is freed (the yaw component of the attitude error weight is
-// dropped and the governor plans the tilt only).
+// yaw-moment bias); the heading is freed: R_d's heading is replaced by the current one (the
+// smallest rotation that tilts the current attitude onto b3_d), the yaw component of the
+// attitude error weight is dropped, and the governor plans the tilt only. The same happens when
+// the position loop sets AttitudeTarget::free_heading.
 // While the governor is engaged, U_ss at each node is the thrust set that gives |T_d| and the
 // moment the planned path needs (its feed-forward), instead of |T_d|/n.
 #include <memory>
@@ -81,6 +83,7 @@ class NmpcAttitudeController final : public AttitudeController {
   RtiSolver solver_;
   ReferenceGovernor governor_;
   int shift_;
+  int roll_axis_ = 0;  ///< body axis with the smallest inertia perpendicular to b3
   GovernedReference plan_;
   NmpcStepInfo info_;
   AttitudeTarget last_target_;

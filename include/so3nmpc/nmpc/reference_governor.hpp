@@ -37,7 +37,8 @@ namespace so3nmpc::nmpc {
 
 struct GovernorSettings {
   bool enabled = true;
-  /// The governor takes over when the geodesic error angle(R^T R_d) exceeds this [rad] ...
+  /// The governor takes over when the geodesic error angle(R^T R_d) (the tilt error, if the
+  /// heading is free) exceeds this [rad] ...
   double engage_angle_rad = 30.0 * M_PI / 180.0;
   /// ... and hands R_d back once it is below this [rad] (hysteresis).
   double release_angle_rad = 10.0 * M_PI / 180.0;

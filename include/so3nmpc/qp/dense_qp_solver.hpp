@@ -25,7 +25,9 @@
 // each subproblem strictly convex and warm-started from the previous one's active set (usually
 // unchanged, so an outer step costs O(n²)). It converges to a solution of the PSD problem (for
 // LP-like directions in finitely many steps); the stationarity residual of x_{k+1} for the
-// original problem is exactly ρ‖x_{k+1} − x_k‖, which is the stopping test.
+// original problem is exactly ρ‖x_{k+1} − x_k‖, which is the stopping test. A step repeated
+// exactly on an unchanged active set is a ray of zero curvature: the centre jumps along it to
+// the first constraint it meets, or, if none, the QP is reported unbounded (kIterationLimit).
 //
 // Multiplier sign convention (also used by kkt()):
 //     H x + g + yBounds + Aᵀ yConstraints = 0,
@@ -48,7 +50,8 @@ struct DenseQpSettings {
   int max_prox_iterations = 5000;
   /// A constraint counts as violated when it is off by more than this times max(1, |bound|).
   double primal_tolerance = 1e-9;
-  /// A warm-start multiplier below −dual_tolerance marks its constraint for dropping.
+  /// A multiplier of the re-factorised warm-start set below −tol·max(1, max|u|) marks its
+  /// constraint for dropping.
   double dual_tolerance = 1e-10;
   /// A new normal is linearly dependent on the active ones when the part of its image outside
   /// the active span is below this fraction of the whole (‖d₂‖ ≤ tol·‖d‖).
@@ -144,7 +147,7 @@ class DenseQpSolver {
   /// Largest t ≥ 0 keeping x_ + t·dir feasible for the inactive constraints (inf if unlimited).
   double rayLength(const DenseQp& qp, const Eigen::VectorXd& dir);
   /// x_, u_ from the current active set; then drop negative inequality multipliers.
-  void equalitySolutionAndDrop(const DenseQp& qp);
+  void equalitySolutionAndDrop();
   /// Most violated inactive constraint (index, side); false if none.
   bool mostViolated(const DenseQp& qp, int& index, Side& side);
   void normalImage(int index, Side side, Eigen::VectorXd& d) const;

@@ -130,9 +130,14 @@ BruteForce bruteForce(const DenseQp& qp) {
       if (lu.rank() == nv + q) {
         const Eigen::VectorXd x = lu.solve(rhs).head(nv);
         const Eigen::VectorXd Ax = qp.A * x;
+        // Round-off in x grows with |x|: the feasibility test scales with it.
+        const double tol = 1e-9 * (1.0 + x.lpNorm<Eigen::Infinity>());
         bool feasible = true;
-        for (int j = 0; j < nv; ++j) feasible = feasible && x[j] >= qp.lb[j] - 1e-9 && x[j] <= qp.ub[j] + 1e-9;
-        for (int i = 0; i < qp.nc(); ++i) feasible = feasible && Ax[i] >= qp.lbA[i] - 1e-9 && Ax[i] <= qp.ubA[i] + 1e-9;
+        for (int j = 0; j < nv; ++j) feasible = feasible && x[j] >= qp.lb[j] - tol && x[j] <= qp.ub[j] + tol;
+        for (int i = 0; i < qp.nc(); ++i) {
+          const double row_tol = tol * (1.0 + qp.A.row(i).lpNorm<1>());
+          feasible = feasible && Ax[i] >= qp.lbA[i] - row_tol && Ax[i] <= qp.ubA[i] + row_tol;
+        }
         if (feasible) {
           const double f = 0.5 * x.dot(qp.H * x) + qp.g.dot(x);
           if (f < best.objective) {
@@ -193,8 +198,10 @@ TEST(DenseQpRandom, MatchesBruteForceEnumeration) {
     }
     ASSERT_EQ(status, QpStatus::kSolved) << "trial " << trial << ": " << s.message();
     ++solved;
-    EXPECT_NEAR(s.objective(), ref.objective, 1e-9 * (1.0 + std::abs(ref.objective))) << "trial " << trial;
-    EXPECT_LT((s.x() - ref.x).lpNorm<Eigen::Infinity>(), 1e-7) << "trial " << trial;
+    // Some random instances have |x| ~ 1e4 and multipliers to match, hence relative tolerances.
+    EXPECT_NEAR(s.objective(), ref.objective, 1e-7 * (1.0 + std::abs(ref.objective))) << "trial " << trial;
+    EXPECT_LT((s.x() - ref.x).lpNorm<Eigen::Infinity>(), 1e-7 * (1.0 + ref.x.lpNorm<Eigen::Infinity>()))
+        << "trial " << trial;
     EXPECT_LT(kktViolation(qp, s), 1e-9) << "trial " << trial;
   }
   // Both outcomes were exercised.

@@ -1,14 +1,13 @@
-// prepare() and solve() of both OcpQp solvers never touch the heap after construction: neither
-// through operator new (testing::AllocationGuard) nor through malloc, which Eigen uses directly.
+// prepare() and solve() of both OcpQp solvers never touch the heap after construction
+// (testing::AllocationGuard counts operator new and malloc, which Eigen uses directly).
 #include <gtest/gtest.h>
 
 #include <limits>
 #include <random>
-#include <vector>
 #include <string>
+#include <vector>
 
 #include "so3nmpc/qp/ocp_qp_solver.hpp"
-#include "test_ocp_malloc_counter.hpp"
 #include "test_ocp_support.hpp"
 #include "testing/alloc_counter.hpp"
 
@@ -21,7 +20,9 @@ using testing::nmpcLikeX0;
 class OcpNoAlloc : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(OcpNoAlloc, PrepareAndSolveDoNotAllocate) {
-  if (!testing::MallocGuard::active()) GTEST_SKIP() << "malloc counting is off under sanitizers";
+  if (!so3nmpc::testing::AllocationGuard::active()) {
+    GTEST_SKIP() << "malloc counting is off under sanitizers";
+  }
   std::mt19937 rng(1);
   for (int N : {5, 10}) {
     OcpQp qp = nmpcLikeQp(N, rng, 1.5);
@@ -35,8 +36,7 @@ TEST_P(OcpNoAlloc, PrepareAndSolveDoNotAllocate) {
     Eigen::VectorXd nan_x0 = x0s[1];
     nan_x0(0) = std::numeric_limits<double>::quiet_NaN();
 
-    const so3nmpc::testing::AllocationGuard news;
-    const testing::MallocGuard mallocs;
+    const so3nmpc::testing::AllocationGuard guard;
     for (int i = 0; i < 4; ++i) {
       if (i == 2) {
         // The NMPC overwrites the data in place between steps.
@@ -53,17 +53,18 @@ TEST_P(OcpNoAlloc, PrepareAndSolveDoNotAllocate) {
     solver->resetWarmStart();
     solver->solve(x0s[0], &sol);
     EXPECT_EQ(solver->solve(nan_x0, &sol), QpStatus::kInvalidInput);
-    EXPECT_EQ(news.count(), 0u) << GetParam() << " N=" << N;
-    EXPECT_EQ(mallocs.count(), 0u) << GetParam() << " N=" << N;
+    EXPECT_EQ(guard.count(), 0u) << GetParam() << " N=" << N;
   }
 }
 
 TEST(OcpNoAllocCounter, SeesEigenAllocations) {
-  if (!testing::MallocGuard::active()) GTEST_SKIP() << "malloc counting is off under sanitizers";
-  const testing::MallocGuard mallocs;
+  if (!so3nmpc::testing::AllocationGuard::active()) {
+    GTEST_SKIP() << "malloc counting is off under sanitizers";
+  }
+  const so3nmpc::testing::AllocationGuard guard;
   Eigen::VectorXd v(1000);
   v.setOnes();
-  EXPECT_GE(mallocs.count(), 1u);  // the guard above would be blind without this
+  EXPECT_GE(guard.count(), 1u);  // the test above would be blind without this
   EXPECT_EQ(v.sum(), 1000.0);
 }
 

@@ -1,0 +1,195 @@
+// NmpcAttitudeController: the AttitudeController contract (hover, bounds, status), horizon
+// references extrapolated from the target, rotor failure handling, bad inputs, the governor's
+// engagement, reset, timings, and no heap allocation in update().
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "so3nmpc/lie/so3.hpp"
+#include "so3nmpc/model/attitude_dynamics.hpp"
+#include "so3nmpc/nmpc/nmpc_attitude_controller.hpp"
+#include "testing/alloc_counter.hpp"
+
+using namespace so3nmpc;
+using namespace so3nmpc::nmpc;
+
+namespace {
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+
+double hover() { return firefly().mass() * kGravity; }
+
+StateEstimate estimate(const Mat3& R, const Vec3& w = Vec3::Zero(), double t = 0.0) {
+  StateEstimate e;
+  e.t_s = t;
+  e.R_WB = R;
+  e.omega_B = w;
+  return e;
+}
+
+AttitudeTarget target(const Mat3& R_d = Mat3::Identity(), const Vec3& w_d = Vec3::Zero()) {
+  AttitudeTarget t;
+  t.R_d = R_d;
+  t.omega_d = w_d;
+  t.thrust_N = hover();
+  return t;
+}
+
+bool inBounds(const RotorVec& u, const RotorVec& lo, const RotorVec& hi) {
+  return u.allFinite() && (u.array() >= lo.array() - 1e-12).all() &&
+         (u.array() <= hi.array() + 1e-12).all();
+}
+
+/// Runs the controller on its own prediction model (one interval per update).
+Vec12 fly(NmpcAttitudeController* c, Vec12 x, const AttitudeTarget& t, int steps,
+          RotorVec* last = nullptr) {
+  for (int i = 0; i < steps; ++i) {
+    const RotorCommand cmd = c->update(estimate(attitudeOf(x), rateOf(x)), t);
+    c->ocp().dynamics(x, cmd.thrust_N, &x);
+    if (last) *last = cmd.thrust_N;
+  }
+  return x;
+}
+
+TEST(NmpcAttitudeController, HoversAtHoverThrust) {
+  NmpcAttitudeController c(firefly());
+  EXPECT_EQ(c.name(), "nmpc");
+  const RotorCommand cmd = c.update(estimate(Mat3::Identity()), target());
+  EXPECT_EQ(cmd.status, ControlStatus::kOk);
+  ASSERT_EQ(cmd.thrust_N.size(), 6);
+  EXPECT_LT((cmd.thrust_N - RotorVec::Constant(6, hover() / 6)).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_GT(c.lastStep().feedback_time_s, 0.0);
+  EXPECT_GT(c.lastStep().prepare_time_s, 0.0);
+  EXPECT_FALSE(c.lastStep().governor_engaged);
+}
+
+TEST(NmpcAttitudeController, HorizonReferencesFollowTheTargetRate) {
+  NmpcAttitudeController c(firefly());
+  const Mat3 R_d = so3::exp(Vec3(0.1, 0.0, 0.4));
+  const Vec3 w_d(0.2, -0.1, 0.8);
+  c.update(estimate(R_d), target(R_d, w_d));
+  // Prepared for the next step: node k is (1 + k) intervals after the target's time.
+  const double dt = c.ocp().dt();
+  for (int k = 0; k <= c.ocp().N(); ++k) {
+    const Mat3 expected = R_d * so3::exp((1 + k) * dt * w_d);
+    EXPECT_LT((c.solver().nodeParams(k).R_d - expected).cwiseAbs().maxCoeff(), 1e-12) << k;
+    EXPECT_EQ(c.solver().nodeParams(k).omega_d, w_d);
+  }
+}
+
+TEST(NmpcAttitudeController, TracksAModerateErrorWithThrustsInBounds) {
+  NmpcAttitudeController c(firefly());
+  RotorVec u;
+  const Vec12 x = fly(&c, packAttitude(so3::exp(Vec3(0.3, -0.2, 0.1)), Vec3::Zero()), target(),
+                      200, &u);
+  EXPECT_LT(so3::angle(attitudeOf(x)), 1.0 * M_PI / 180.0);
+  EXPECT_TRUE(inBounds(u, firefly().fMin(), firefly().fMax()));
+}
+
+TEST(NmpcAttitudeController, RotorFailureZeroesTheRotorSharesThrustOverFourAndFreesHeading) {
+  NmpcAttitudeController c(firefly());
+  Vec12 x = packAttitude(Mat3::Identity(), Vec3::Zero());
+  x = fly(&c, x, target(), 5);
+  const int failed = 2, opposite = firefly().oppositeRotor(failed);
+  c.notifyRotorFailure(failed);
+  EXPECT_TRUE(c.rotorFailed(failed));
+  EXPECT_FALSE(c.rotorFailed(opposite));
+  const ocp::NodeParams& p = c.solver().nodeParams(0);
+  EXPECT_EQ(p.f_max(failed), 0.0);
+  EXPECT_GT(p.f_max(opposite), 0.0);
+  EXPECT_EQ(p.u_ss(failed), 0.0);
+  EXPECT_EQ(p.u_ss(opposite), 0.0);
+  EXPECT_NEAR(p.u_ss.sum(), hover(), 1e-9);
+  for (int i = 0; i < 6; ++i) {
+    if (i != failed && i != opposite) {
+      EXPECT_NEAR(p.u_ss(i), hover() / 4, 1e-12);
+    }
+  }
+  EXPECT_TRUE(p.free_heading);
+  // The very next command already respects the failure; the vehicle stays level.
+  RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  EXPECT_EQ(cmd.thrust_N(failed), 0.0);
+  RotorVec u;
+  x = fly(&c, x, target(so3::exp(Vec3(0.0, 0.0, 1.0))), 200, &u);
+  EXPECT_EQ(u(failed), 0.0);
+  EXPECT_GT(attitudeOf(x)(2, 2), std::cos(2.0 * M_PI / 180.0));
+  // Out-of-range rotor ids are ignored; reset() forgets the failure.
+  c.notifyRotorFailure(-1);
+  c.notifyRotorFailure(6);
+  c.reset();
+  EXPECT_FALSE(c.rotorFailed(failed));
+  cmd = c.update(estimate(Mat3::Identity()), target());
+  EXPECT_GT(cmd.thrust_N(failed), 1.0);
+}
+
+TEST(NmpcAttitudeController, BadStateOrTargetGivesASafeCommandAndRecovers) {
+  NmpcAttitudeController c(firefly());
+  Vec12 x = packAttitude(so3::exp(Vec3(0.2, 0, 0)), Vec3::Zero());
+  x = fly(&c, x, target(), 3);
+  StateEstimate bad = estimate(attitudeOf(x), rateOf(x));
+  bad.omega_B.x() = std::numeric_limits<double>::quiet_NaN();
+  RotorCommand cmd = c.update(bad, target());
+  EXPECT_EQ(cmd.status, ControlStatus::kInvalidInput);
+  EXPECT_TRUE(inBounds(cmd.thrust_N, firefly().fMin(), firefly().fMax()));
+  AttitudeTarget nan_target = target();
+  nan_target.thrust_N = std::numeric_limits<double>::quiet_NaN();
+  cmd = c.update(estimate(attitudeOf(x), rateOf(x)), nan_target);
+  EXPECT_EQ(cmd.status, ControlStatus::kInvalidInput);
+  EXPECT_TRUE(c.lastStep().target_rejected);
+  EXPECT_TRUE(inBounds(cmd.thrust_N, firefly().fMin(), firefly().fMax()));
+  EXPECT_NEAR(cmd.target.thrust_N, hover(), 1e-12);  // the last good target was used
+  cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  EXPECT_TRUE(cmd.status == ControlStatus::kOk || cmd.status == ControlStatus::kRelaxed);
+}
+
+TEST(NmpcAttitudeController, GovernorEngagesOnlyForLargeErrors) {
+  NmpcAttitudeController c(firefly());
+  c.update(estimate(so3::exp(Vec3(0.2, 0, 0))), target());
+  EXPECT_FALSE(c.lastStep().governor_engaged);
+  c.reset();
+  c.update(estimate(so3::exp(Vec3(M_PI, 0, 0))), target());
+  EXPECT_TRUE(c.lastStep().governor_engaged);
+  // The relaxed cone never asks for more than the planned terminal attitude.
+  const ocp::NodeParams& pN = c.solver().nodeParams(c.ocp().N());
+  EXPECT_LE(pN.cone_cos_min, pN.R_d(2, 2));
+}
+
+TEST(NmpcAttitudeController, ControlPeriodSetsTheShift) {
+  NmpcControllerSettings s;
+  s.control_period_s = 0.01;  // two 5 ms intervals
+  NmpcAttitudeController c(firefly(), s);
+  EXPECT_EQ(c.solver().settings().shift_intervals, 2);
+  s.control_period_s = -1.0;
+  EXPECT_THROW(NmpcAttitudeController(firefly(), s), std::invalid_argument);
+  s = NmpcControllerSettings{};
+  s.ocp.num_intervals = 0;
+  try {
+    NmpcAttitudeController bad(firefly(), s);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ocp.num_intervals"), std::string::npos) << e.what();
+  }
+}
+
+TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
+  NmpcAttitudeController c(firefly());
+  Vec12 x = packAttitude(so3::exp(Vec3(2.8, 0.3, 0.0)), Vec3::Zero());  // governor engaged
+  RotorCommand cmd = c.update(estimate(attitudeOf(x)), target());
+  StateEstimate bad = estimate(Mat3::Zero());
+  so3nmpc::testing::AllocationGuard guard;
+  for (int i = 0; i < 100; ++i) {
+    cmd = c.update(i == 50 ? bad : estimate(attitudeOf(x), rateOf(x)), target());
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+  }
+  c.notifyRotorFailure(1);
+  for (int i = 0; i < 10; ++i) cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  const std::size_t n = guard.count();
+  EXPECT_EQ(n, 0u);
+  EXPECT_TRUE(so3nmpc::testing::AllocationGuard::active());
+}
+
+}  // namespace

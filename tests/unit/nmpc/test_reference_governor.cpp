@@ -1,0 +1,231 @@
+// The reference governor on SO(3): engagement with hysteresis, paths that start at the anchor,
+// approach R_d monotonically and respect the planned acceleration, the deliberate axis at exactly
+// pi (geodesic with heading, smallest inertia without), stickiness against noise, tilt before
+// heading, the feed-forward acceleration, the available-acceleration estimate, no allocation.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <random>
+
+#include "so3nmpc/lie/so3.hpp"
+#include "so3nmpc/nmpc/reference_governor.hpp"
+#include "testing/alloc_counter.hpp"
+#include "testing/random_so3.hpp"
+
+using namespace so3nmpc;
+using namespace so3nmpc::nmpc;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kDt = 0.005;
+constexpr int kN = 10;
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+
+AttitudeTarget hoverTarget() {
+  AttitudeTarget t;
+  t.thrust_N = firefly().mass() * kGravity;
+  return t;
+}
+
+ReferenceGovernor makeGovernor(const GovernorSettings& s = {}) {
+  return ReferenceGovernor(firefly(), s, firefly().params().omega_max_rad_s, kDt, kN);
+}
+
+/// The body axis the first planned step turns about (unit), from R_ref[0] to R_ref[1].
+Vec3 firstAxis(const GovernedReference& g) {
+  return so3::log(g.R_ref[0].transpose() * g.R_ref[1]).normalized();
+}
+
+TEST(ReferenceGovernor, EngagesAboveAndReleasesBelowWithHysteresis) {
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  EXPECT_FALSE(g.plan(so3::exp(Vec3(25 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_FALSE(g.engaged());
+  EXPECT_TRUE(g.plan(so3::exp(Vec3(35 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_TRUE(g.engaged());
+  // Still engaged between the release and engage angles...
+  EXPECT_TRUE(g.plan(so3::exp(Vec3(20 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  // ... released below the release angle.
+  EXPECT_FALSE(g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_FALSE(g.engaged());
+  // With a free heading, a pure heading error is no error.
+  AttitudeTarget free = t;
+  free.free_heading = true;
+  free.R_d = so3::exp(Vec3(0, 0, 2.0));
+  EXPECT_FALSE(g.plan(Mat3::Identity(), Vec3::Zero(), free, lo, hi, &out));
+  EXPECT_TRUE(g.plan(so3::exp(Vec3(0, 0, 1.0)) * so3::exp(Vec3(0.7, 0, 0)), Vec3::Zero(), free,
+                     lo, hi, &out));
+  GovernorSettings off;
+  off.enabled = false;
+  ReferenceGovernor d = makeGovernor(off);
+  EXPECT_FALSE(d.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+}
+
+TEST(ReferenceGovernor, PathStartsAtTheAnchorAndApproachesTheTargetWithinTheAcceleration) {
+  std::mt19937 rng(3);
+  const GovernorSettings gs;
+  for (int trial = 0; trial < 30; ++trial) {
+    ReferenceGovernor g = makeGovernor(gs);
+    const Mat3 R = so3nmpc::testing::randomRotation(rng);
+    AttitudeTarget t = hoverTarget();
+    t.R_d = so3nmpc::testing::randomRotation(rng);
+    const Vec3 omega = trial % 2 ? so3nmpc::testing::randomVec3(rng, 1.0) : Vec3::Zero();
+    GovernedReference out;
+    if (!g.plan(R, omega, t, firefly().fMin(), firefly().fMax(), &out)) {
+      EXPECT_LE(so3::angle(R.transpose() * t.R_d), gs.engage_angle_rad);
+      continue;
+    }
+    ASSERT_EQ(out.nodes, kN + 1);
+    EXPECT_LT((out.R_ref[0] - R).cwiseAbs().maxCoeff(), 1e-12);
+    double prev = so3::angle(out.R_ref[0].transpose() * t.R_d);
+    for (int k = 1; k <= kN; ++k) {
+      EXPECT_TRUE(so3::isRotation(out.R_ref[k], 1e-12));
+      const double a = so3::angle(out.R_ref[k].transpose() * t.R_d);
+      if (omega.norm() < 1e-9) {
+        EXPECT_LE(a, prev + 1e-12) << "trial " << trial << " node " << k;
+      }
+      prev = a;
+      // The reference rate integrates to the reference attitude (trapezoid, to O(dt^2)).
+      const Vec3 step = so3::log(out.R_ref[k - 1].transpose() * out.R_ref[k]);
+      EXPECT_LT((step - 0.5 * kDt * (out.omega_ref[k - 1] + out.omega_ref[k])).norm(), 2e-3);
+      // The feed-forward acceleration is the rate's change over the interval.
+      EXPECT_LT((out.alpha_ref[k - 1] * kDt - (out.omega_ref[k] - out.omega_ref[k - 1])).norm(),
+                1e-12);
+    }
+  }
+}
+
+TEST(ReferenceGovernor, ExactlyUpsideDownFollowsTheHalfTurnAxisWhenTheHeadingMatters) {
+  for (int axis = 0; axis < 2; ++axis) {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    const Vec3 e = Vec3::Unit(axis);
+    ASSERT_TRUE(g.plan(so3::exp(M_PI * e), Vec3::Zero(), hoverTarget(), firefly().fMin(),
+                       firefly().fMax(), &out));
+    EXPECT_NEAR(std::abs(firstAxis(out).dot(e)), 1.0, 1e-9) << "axis " << axis;
+    EXPECT_NEAR(out.theta_tilt, M_PI, 1e-9);
+    EXPECT_NEAR(out.psi, 0.0, 1e-9);  // no heading lost
+  }
+  // Diagonal half-turn.
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  const Vec3 d = Vec3(1, 1, 0).normalized();
+  ASSERT_TRUE(g.plan(so3::exp(M_PI * d), Vec3::Zero(), hoverTarget(), firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_NEAR(std::abs(firstAxis(out).dot(d)), 1.0, 1e-9);
+}
+
+TEST(ReferenceGovernor, ExactlyUpsideDownWithFreeHeadingRollsAboutTheSmallestInertia) {
+  // The Firefly's smallest inertia perpendicular to b3 is about body x: it rolls even when the
+  // flip was a pitch, because the heading does not matter.
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  AttitudeTarget t = hoverTarget();
+  t.free_heading = true;
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(0, M_PI, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_NEAR(std::abs(firstAxis(out).x()), 1.0, 1e-9);
+  EXPECT_EQ(out.psi, 0.0);
+}
+
+TEST(ReferenceGovernor, AxisChoiceNearPiIsStickyAgainstNoise) {
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  std::mt19937 rng(9);
+  const Mat3 flip = so3::exp(Vec3(M_PI, 0, 0));
+  ASSERT_TRUE(g.plan(flip, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
+  const Vec3 first_W = flip * firstAxis(out);
+  for (int i = 0; i < 50; ++i) {
+    // Attitude noise of 0.3 deg per axis: the geodesic's own axis would point anywhere.
+    const Mat3 noisy = flip * so3::exp(so3nmpc::testing::randomVec3(rng, 0.005));
+    ASSERT_TRUE(
+        g.plan(noisy, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
+    const Vec3 axis_W = noisy * firstAxis(out);
+    EXPECT_GT(axis_W.dot(first_W), 0.99) << "step " << i;
+  }
+}
+
+TEST(ReferenceGovernor, TiltGoesBeforeHeading) {
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  // Tilted 120 deg and turned 90 deg in heading.
+  const Mat3 R = so3::exp(Vec3(0, 0, M_PI / 2)) * so3::exp(Vec3(120 * kDeg, 0, 0));
+  ASSERT_TRUE(g.plan(R, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
+  EXPECT_NEAR(out.theta_tilt, 120 * kDeg, 1e-9);
+  EXPECT_EQ(out.psi, 0.0);
+  // Level, but turned: the heading is planned.
+  const Mat3 level = so3::exp(Vec3(0, 0, 100 * kDeg));
+  ASSERT_TRUE(
+      g.plan(level, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
+  EXPECT_NEAR(out.theta_tilt, 0.0, 1e-9);
+  EXPECT_NEAR(out.psi, -100 * kDeg, 1e-9);
+  EXPECT_LT(out.omega_ref[kN].z(), 0.0);  // turning back towards heading 0
+}
+
+TEST(AvailableAngularAcceleration, IsFeasibleTightAndOrderedByAxis) {
+  const Vehicle& v = firefly();
+  const double T = v.mass() * kGravity;
+  const double roll = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitX());
+  const double pitch = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitY());
+  const double yaw = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitZ());
+  EXPECT_GT(roll, pitch);      // J_xx < J_yy
+  EXPECT_GT(pitch, 5 * yaw);   // drag torque only
+  EXPECT_GT(yaw, 0.0);
+  // The least-norm allocation of [T; lambda J a] is inside the bounds with one rotor at a bound.
+  const AllocationMatrix A = v.allocation();
+  const Eigen::Matrix<double, Eigen::Dynamic, 4> pinv =
+      A.transpose() * Eigen::Matrix4d(A * A.transpose()).inverse();
+  for (const Vec3& a : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3(1, 1, 0).normalized())}) {
+    const double lam = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, a);
+    Vec4 w;
+    w << T, lam * (v.inertia() * a);
+    const Eigen::VectorXd f = pinv * w;
+    EXPECT_GE(f.minCoeff(), v.params().f_min_N - 1e-9);
+    EXPECT_LE(f.maxCoeff(), v.params().f_max_N + 1e-9);
+    EXPECT_TRUE(std::abs(f.minCoeff() - v.params().f_min_N) < 1e-9 ||
+                std::abs(f.maxCoeff() - v.params().f_max_N) < 1e-9);
+  }
+  // A failed rotor takes authority away; a thrust no rotor set can give leaves none.
+  RotorVec hi = v.fMax();
+  hi(0) = 0.0;
+  RotorVec lo = v.fMin();
+  EXPECT_LT(availableAngularAcceleration(v, lo, hi, T, Vec3::UnitX()), roll);
+  EXPECT_EQ(availableAngularAcceleration(v, v.fMin(), v.fMax(), 100.0, Vec3::UnitX()), 0.0);
+}
+
+TEST(ReferenceGovernor, PlanDoesNotAllocate) {
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const Mat3 R = so3::exp(Vec3(2.0, 1.0, 0.5));
+  so3nmpc::testing::AllocationGuard guard;
+  for (int i = 0; i < 10; ++i) g.plan(R, Vec3(0.1 * i, 0, 0), t, lo, hi, &out);
+  EXPECT_EQ(guard.count(), 0u);
+}
+
+TEST(GovernorSettings, ValidationNamesTheField) {
+  GovernorSettings s;
+  EXPECT_EQ(validate(s), "");
+  s.release_angle_rad = 2 * s.engage_angle_rad;
+  EXPECT_NE(validate(s).find("release_angle_rad"), std::string::npos);
+  s = GovernorSettings{};
+  s.tilt_deceleration_fraction = 0.0;
+  EXPECT_NE(validate(s).find("tilt_deceleration_fraction"), std::string::npos);
+  s = GovernorSettings{};
+  s.rate_fraction = 1.5;
+  EXPECT_NE(validate(s).find("rate_fraction"), std::string::npos);
+  EXPECT_THROW(ReferenceGovernor(firefly(), s, Vec3::Ones(), kDt, kN), std::invalid_argument);
+  EXPECT_THROW(ReferenceGovernor(firefly(), GovernorSettings{}, Vec3::Ones(), kDt, 0),
+               std::invalid_argument);
+}
+
+}  // namespace
