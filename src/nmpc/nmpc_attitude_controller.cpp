@@ -75,6 +75,7 @@ NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
       solver_(ocp_, withShift(s)),
       governor_(vehicle, s.governor, ocp_.omegaMax(), ocp_.dt(), ocp_.N()),
       shift_(shiftIntervals(s)),
+      measure_period_(s.control_period_s <= 0.0),
       f_min_(vehicle.fMin()),
       f_max_(vehicle.fMax()),
       u_(RotorVec::Zero(vehicle.rotorCount())) {
@@ -184,6 +185,15 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
 
 RotorCommand NmpcAttitudeController::update(const StateEstimate& est, const AttitudeTarget& target) {
   const Vec12 x = packAttitude(est.R_WB, est.omega_B);
+  if (measure_period_ && std::isfinite(est.t_s)) {
+    if (have_last_t_ && est.t_s > last_t_s_) {
+      const double periods = (est.t_s - last_t_s_) / ocp_.dt();
+      shift_ = std::clamp(static_cast<int>(std::lround(periods)), 1, ocp_.N());
+      solver_.setShiftIntervals(shift_);
+    }
+    last_t_s_ = est.t_s;
+    have_last_t_ = true;
+  }
   info_.target_rejected = false;
   if (usableTarget(target)) {
     last_target_ = target;
@@ -244,6 +254,7 @@ void NmpcAttitudeController::reset() {
   governor_.reset();
   solver_.reset();
   have_target_ = false;
+  have_last_t_ = false;
   info_ = NmpcStepInfo{};
 }
 

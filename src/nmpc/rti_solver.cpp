@@ -122,6 +122,8 @@ bool RtiSolver::initialize(const Vec12& x, const RotorVec& u) {
 
 void RtiSolver::resetWarmStart() { qp_solver_->resetWarmStart(); }
 
+void RtiSolver::setShiftIntervals(int m) { settings_.shift_intervals = std::clamp(m, 0, N_); }
+
 void RtiSolver::reset() {
   initialized_ = false;
   prepared_ = false;

@@ -2,7 +2,10 @@
 
 #include <stdexcept>
 
+#include "so3nmpc/control/cascade.hpp"
 #include "so3nmpc/control/geometric_controller.hpp"
+#include "so3nmpc/control/position_lqr.hpp"
+#include "so3nmpc/nmpc/nmpc_attitude_controller.hpp"
 
 namespace so3nmpc {
 
@@ -11,6 +14,13 @@ const std::vector<ControllerEntry>& controllerRegistry() {
       {"geometric",
        "Lee-Leok-McClamroch SE(3) tracking controller with prioritised wrench allocation",
        [](const Vehicle& v) -> std::unique_ptr<Controller> { return makeGeometricController(v); }},
+      {"nmpc",
+       "LQR position loop over the paper's RTI NMPC attitude loop on SO(3) (reference governor "
+       "for large errors)",
+       [](const Vehicle& v) -> std::unique_ptr<Controller> {
+         return std::make_unique<CascadeController>(std::make_unique<PositionLqrController>(v),
+                                                    nmpc::makeNmpcAttitudeController(v), "nmpc");
+       }},
   };
   return table;
 }

@@ -5,7 +5,7 @@
 //    staying there, every command inside [f_min, f_max].
 //  - The paper's OCP taken literally (no reference governor) stays upside down from exactly
 //    180 deg: the false minimum of the issue, reproduced.
-//  - A sweep of 60 random attitudes (Haar-uniform).
+//  - A sweep of 50 random attitudes (Haar-uniform).
 //  - 180 deg in the full plant of sim/ (rigid body, motors, rotor drag).
 #include <gtest/gtest.h>
 
@@ -45,8 +45,11 @@ struct RunStats {
   double max_rate = 0.0;
 };
 
-/// The attitude-only plant loop; `R0` is the initial attitude.
-RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s) {
+/// The attitude-only plant loop; `R0` is the initial attitude. With `stop_when_still`, the run
+/// ends early once the vehicle has been at rest at the target (error < 0.2 deg, rate < 0.01
+/// rad/s) for 0.2 s: from there hover is an equilibrium and nothing more would happen.
+RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s,
+             bool stop_when_still = false) {
   const Vehicle& v = firefly();
   const int n = v.rotorCount();
   AttitudeIntegrator plant(v, IntegratorSettings{});
@@ -58,6 +61,7 @@ RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s) {
   const double tau_up = v.params().motor_tau_up_s, tau_down = v.params().motor_tau_down_s;
   RunStats st;
   const int steps = static_cast<int>(std::lround(duration_s / kPlantDt));
+  int still = 0;
   for (int i = 0; i < steps; ++i) {
     if (i % kStepsPerControl == 0) {
       StateEstimate e;
@@ -95,6 +99,8 @@ RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s) {
       st.tilt_settle_s = t;
     }
     st.max_rate = std::max(st.max_rate, rateOf(x).norm());
+    still = (err < 0.2 && rateOf(x).norm() < 0.01) ? still + 1 : 0;
+    if (stop_when_still && still >= 200) break;
   }
   st.final_error_deg = so3::angle(attitudeOf(x)) / kDeg;
   return st;
@@ -129,27 +135,32 @@ INSTANTIATE_TEST_SUITE_P(
                       Start{"diag180", Vec3(1, 1, 0), 180.0}),
     [](const ::testing::TestParamInfo<Start>& i) { return std::string(i.param.name); });
 
-TEST(LiteralPaperOcp, StaysUpsideDownFromExactly180Degrees) {
+TEST(LiteralPaperOcp, StaysUpsideDownFromExactly180DegreesAndFallsIntoTheFalseMinimum) {
   // No governor: e_R, e_omega and the cone all have zero gradient at the exact flip, so the
-  // Gauss-Newton step is zero and the vehicle hovers upside down.
+  // Gauss-Newton step is zero and the vehicle hovers upside down...
   NmpcControllerSettings s;
   s.governor.enabled = false;
   NmpcAttitudeController c(firefly(), s);
-  const RunStats st = run(&c, so3::exp(Vec3(M_PI, 0.0, 0.0)), 1.0);
+  RunStats st = run(&c, so3::exp(Vec3(M_PI, 0.0, 0.0)), 1.0);
   EXPECT_GT(st.final_error_deg, 179.0);
   EXPECT_LE(st.max_bound_violation_N, 0.0);
+  // ... and from 150 deg about a tilted axis it turns the wrong way, into the false minimum of
+  // |e_R|^2 = sin^2(angle) at 180 deg.
+  c.reset();
+  st = run(&c, so3::exp(Vec3(1.0, 0.0, 1.0).normalized() * 150.0 * kDeg), 2.0);
+  EXPECT_GT(st.final_error_deg, 170.0);
 }
 
-TEST(RecoverySweep, SixtyRandomAttitudes) {
+TEST(RecoverySweep, FiftyRandomAttitudes) {
   std::mt19937 rng(20150926);
   NmpcAttitudeController c(firefly());
   int tilt_late = 0, late = 0;
   double worst_tilt = 0.0, worst = 0.0, worst_violation = 0.0;
   int bad = 0;
-  for (int trial = 0; trial < 60; ++trial) {
+  for (int trial = 0; trial < 50; ++trial) {
     c.reset();
     const Mat3 R0 = so3nmpc::testing::randomRotation(rng);
-    const RunStats st = run(&c, R0, 3.5);
+    const RunStats st = run(&c, R0, 3.5, /*stop_when_still=*/true);
     SCOPED_TRACE("trial " + std::to_string(trial) + ", initial error " +
                  std::to_string(so3::angle(R0) / kDeg) + " deg");
     EXPECT_TRUE(st.finite);

@@ -6,6 +6,8 @@
 // unit inertia (K_x = m diag(k_x), K_R = J diag(k_R)), so one set serves any airframe;
 // the defaults are tuned for the AscTec Firefly with the plant's motor lag at 200 Hz.
 // w_d_dot is taken as zero (the attitude target carries no angular acceleration).
+// RotorCommand::qp_iterations reports the allocation's active-set iterations (0 when the
+// exact allocation fits the rotor bounds); objective and max_slack stay 0.
 #include <memory>
 
 #include "so3nmpc/control/cascade.hpp"

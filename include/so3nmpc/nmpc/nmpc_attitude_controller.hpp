@@ -30,8 +30,9 @@ struct NmpcControllerSettings {
   ocp::OcpSettings ocp;
   RtiSettings rti;
   GovernorSettings governor;
-  /// Time between update() calls [s]; 0 = one shooting interval (T_h / N). The previous
-  /// solution is shifted by round(period / interval) intervals (at least one).
+  /// Time between update() calls [s]. The previous solution is shifted by
+  /// round(period / interval) intervals (at least one). 0 = measure it from consecutive
+  /// StateEstimate::t_s (one interval until two increasing times have been seen).
   double control_period_s = 0.0;
 };
 
@@ -83,6 +84,9 @@ class NmpcAttitudeController final : public AttitudeController {
   RtiSolver solver_;
   ReferenceGovernor governor_;
   int shift_;
+  bool measure_period_;
+  double last_t_s_ = 0.0;
+  bool have_last_t_ = false;
   int roll_axis_ = 0;  ///< body axis with the smallest inertia perpendicular to b3
   GovernedReference plan_;
   NmpcStepInfo info_;

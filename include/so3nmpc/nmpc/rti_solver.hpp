@@ -68,6 +68,9 @@ class RtiSolver {
   /// finite and inside node 0's bounds) and returns what happened.
   const RtiResult& feedback(const Vec12& x_hat, RotorVec* u0);
 
+  /// Intervals the next prepare() shifts by (clamped to [0, N]); allocation-free.
+  void setShiftIntervals(int m);
+
   /// Forgets the QP warm start.
   void resetWarmStart();
   /// Forgets the iterate, the last good command and the warm start: the next feedback()

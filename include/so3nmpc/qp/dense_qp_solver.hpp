@@ -80,9 +80,10 @@ class DenseQpSolver {
   /// kIterationLimit (constraints whose side has become infinite are skipped). Never allocates.
   QpStatus solve(const DenseQp& qp) { return solve(qp, false); }
 
-  /// As solve(qp); with hessian_unchanged = true the Cholesky factor of the previous solve is
-  /// reused and H is not read (the RTI feedback phase, where H was fixed in the preparation
-  /// phase). Falls back to factorising if there is no valid factor yet.
+  /// As solve(qp); with hessian_unchanged = true the Cholesky factor of the previous solve (or
+  /// prepareHessian()) is reused and H is neither validated nor factorised, only read for
+  /// objective() (the RTI feedback phase, where H was fixed in the preparation phase). Falls
+  /// back to factorising if there is no valid factor.
   QpStatus solve(const DenseQp& qp, bool hessian_unchanged);
 
   /// The RTI preparation phase: validates and factorises qp.H only, so that the following
@@ -113,6 +114,7 @@ class DenseQpSolver {
   double regularization() const { return rho_; }
   /// Number of constraints in the final active set.
   int activeSetSize() const { return factor_.size(); }
+  /// Outcome of the last solve().
   QpStatus status() const { return status_; }
   /// Human-readable detail of the last status (which field was invalid, which constraint was
   /// found infeasible). Never allocates.

@@ -22,8 +22,11 @@ class OcpQpSolver {
   virtual void prepare(const OcpQp& qp) = 0;
 
   /// Solves the prepared QP for initial state x0 and writes the result (sol must have the
-  /// solver's dims). Returns sol->status: kInvalidInput for non-finite x0/data or no prior
-  /// prepare(), kInfeasible for crossing hard bounds or an infeasible hard row set.
+  /// solver's dims). Returns sol->status: kInvalidInput for non-finite x0/data, a wrong x0 or
+  /// solution size, or no prior prepare(); kInfeasible for crossing hard bounds (both found
+  /// before solving: only status and iterations are written) or an infeasible hard row set;
+  /// kIterationLimit when the budget ran out. In the last two cases sol holds the solver's last
+  /// iterate with inputs clamped into their bounds and states simulated from x0.
   /// Never allocates.
   virtual QpStatus solve(const Eigen::Ref<const Eigen::VectorXd>& x0, OcpQpSolution* sol) = 0;
 

@@ -3,9 +3,11 @@
 // systems are solved by a Riccati recursion over the stages, O(N (nx^3 + nx^2 nu)) per iteration,
 // in the style of HPIPM. Soft rows carry one slack per finite side (lower/upper), kept inside
 // the barrier and eliminated stage-wise before the recursion, so the recursion only sees a
-// modified stage Hessian. Everything depends on x0, so prepare() only records the data and all
+// modified stage Hessian. Everything depends on x0, so prepare() only checks the data and all
 // work happens in solve(). Warm start (copying the last primal-dual point, pushed off the
-// boundary) is available but weak: interior-point iterates must re-centre, so it saves little.
+// boundary) is available but weak, as for any interior-point method: the iterates must
+// re-centre. On slowly varying RTI problems it saves ~30 % of the iterations; after an abrupt
+// change it can double them, so it is off by default (docs/qp.md has the numbers).
 // Infeasible hard rows are detected heuristically (diverging multipliers), not by a certificate.
 #include <Eigen/Core>
 #include <memory>

@@ -163,6 +163,12 @@ TEST(NmpcAttitudeController, ControlPeriodSetsTheShift) {
   s.control_period_s = 0.01;  // two 5 ms intervals
   NmpcAttitudeController c(firefly(), s);
   EXPECT_EQ(c.solver().settings().shift_intervals, 2);
+  // Measured from the estimates' time stamps when the period is not given.
+  NmpcAttitudeController m(firefly());
+  EXPECT_EQ(m.solver().settings().shift_intervals, 1);
+  m.update(estimate(Mat3::Identity(), Vec3::Zero(), 1.0), target());
+  m.update(estimate(Mat3::Identity(), Vec3::Zero(), 1.015), target());
+  EXPECT_EQ(m.solver().settings().shift_intervals, 3);
   s.control_period_s = -1.0;
   EXPECT_THROW(NmpcAttitudeController(firefly(), s), std::invalid_argument);
   s = NmpcControllerSettings{};

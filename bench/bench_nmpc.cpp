@@ -1,0 +1,158 @@
+// The RTI step, phase by phase: prepare() and feedback() of the RtiSolver timed separately in a
+// closed loop on the prediction model (one shooting interval per step), for N = 5, 10, 20, 40
+// intervals over the 50 ms horizon, both QP solvers, at hover (small random rate disturbances)
+// and during a 90 deg manoeuvre (restarted every 0.5 s). Every call is recorded: the counters
+// p50_us, p99_us and max_us are per-call statistics; the mean is Google Benchmark's time.
+// BM_ControllerUpdate times the whole NmpcAttitudeController::update() (feedback, references,
+// governor, prepare) through repeated recoveries from 180 deg.
+//
+//   build/bench/bench_nmpc --benchmark_counters_tabular=true
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <random>
+#include <vector>
+
+#include "so3nmpc/lie/so3.hpp"
+#include "so3nmpc/model/attitude_dynamics.hpp"
+#include "so3nmpc/nmpc/nmpc_attitude_controller.hpp"
+#include "so3nmpc/nmpc/rti_solver.hpp"
+
+using namespace so3nmpc;
+
+namespace {
+
+const char* const kSolvers[] = {"condensing", "riccati"};
+using Clock = std::chrono::steady_clock;
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+
+void report(benchmark::State& state, std::vector<double>* samples) {
+  if (samples->empty()) return;
+  std::sort(samples->begin(), samples->end());
+  const auto at = [&](double q) {
+    const std::size_t i = static_cast<std::size_t>(q * static_cast<double>(samples->size() - 1));
+    return (*samples)[i] * 1e6;
+  };
+  state.counters["p50_us"] = at(0.5);
+  state.counters["p99_us"] = at(0.99);
+  state.counters["max_us"] = samples->back() * 1e6;
+}
+
+/// Args: N, solver (0 condensing, 1 riccati), scenario (0 hover, 1 manoeuvre), phase (0 prepare,
+/// 1 feedback), state space (0 euclidean, 1 tangent).
+void BM_RtiPhase(benchmark::State& state) {
+  const int N = static_cast<int>(state.range(0));
+  ocp::OcpSettings os;
+  os.num_intervals = N;
+  os.state_space = state.range(4) == 0 ? ocp::StateSpaceKind::kEuclidean
+                                       : ocp::StateSpaceKind::kTangent;
+  const ocp::AttitudeOcp ocp(firefly(), os);
+  nmpc::RtiSettings rs;
+  rs.qp_solver = kSolvers[state.range(1)];
+  nmpc::RtiSolver solver(ocp, rs);
+  const ocp::NodeParams p = ocp.hoverParams(firefly().mass() * kGravity);
+  for (int k = 0; k <= N; ++k) solver.setNodeParams(k, p);
+  const bool manoeuvre = state.range(2) == 1;
+  const bool time_prepare = state.range(3) == 0;
+  const Vec12 start = packAttitude(
+      manoeuvre ? so3::exp(Vec3(M_PI / 2, 0.0, 0.0)) : Mat3::Identity(), Vec3::Zero());
+  const int cycle = static_cast<int>(0.5 / ocp.dt());
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.02);  // rad/s per step
+  Vec12 x = start;
+  RotorVec u;
+  solver.initialize(x);
+  int step = 0;
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    if (step == cycle) {
+      x = start;
+      solver.initialize(x);
+      step = 0;
+    }
+    const Clock::time_point t0 = Clock::now();
+    solver.prepare();
+    const Clock::time_point t1 = Clock::now();
+    solver.feedback(x, &u);
+    const Clock::time_point t2 = Clock::now();
+    ocp.dynamics(x, u, &x);
+    if (!manoeuvre) x.tail<3>() += Vec3(noise(rng), noise(rng), noise(rng));
+    ++step;
+    const double d = std::chrono::duration<double>(time_prepare ? t1 - t0 : t2 - t1).count();
+    state.SetIterationTime(d);
+    samples.push_back(d);
+  }
+  report(state, &samples);
+  state.SetLabel(std::string(time_prepare ? "prepare " : "feedback ") + kSolvers[state.range(1)] +
+                 (manoeuvre ? " manoeuvre90" : " hover") +
+                 (state.range(4) == 0 ? " euclidean" : " tangent"));
+}
+
+void rtiArgs(benchmark::internal::Benchmark* b) {
+  for (int N : {5, 10, 20, 40}) {
+    for (int solver : {0, 1}) {
+      for (int scenario : {0, 1}) {
+        for (int phase : {0, 1}) b->Args({N, solver, scenario, phase, 0});
+      }
+    }
+  }
+  for (int solver : {0, 1}) {
+    for (int phase : {0, 1}) b->Args({10, solver, 1, phase, 1});
+  }
+}
+
+BENCHMARK(BM_RtiPhase)
+    ->Apply(rtiArgs)
+    ->UseManualTime()
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
+
+/// The whole controller step during recoveries from 180 deg (governor engaged, then released).
+void BM_ControllerUpdate(benchmark::State& state) {
+  nmpc::NmpcControllerSettings s;
+  s.rti.qp_solver = kSolvers[state.range(0)];
+  nmpc::NmpcAttitudeController c(firefly(), s);
+  AttitudeTarget target;
+  target.thrust_N = firefly().mass() * kGravity;
+  const Vec12 start = packAttitude(so3::exp(Vec3(M_PI, 0.0, 0.0)), Vec3::Zero());
+  Vec12 x = start;
+  int step = 0;
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    if (step == 200) {  // 1 s per recovery
+      x = start;
+      c.reset();
+      step = 0;
+    }
+    StateEstimate e;
+    e.R_WB = attitudeOf(x);
+    e.omega_B = rateOf(x);
+    const Clock::time_point t0 = Clock::now();
+    const RotorCommand cmd = c.update(e, target);
+    const double d = std::chrono::duration<double>(Clock::now() - t0).count();
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+    ++step;
+    state.SetIterationTime(d);
+    samples.push_back(d);
+  }
+  report(state, &samples);
+  state.SetLabel(std::string("update ") + kSolvers[state.range(0)] + " recovery180");
+}
+
+BENCHMARK(BM_ControllerUpdate)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseManualTime()
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
