@@ -113,13 +113,13 @@ Command addCompareCommand(CLI::App& parent) {
   app->add_option("--duration", args->duration_s,
                   "Simulated time [s] (default: the scenario's; the sweep: per case after the "
                   "attitude is set)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(0.001, 1e6));
   app->add_flag("--noise", args->noise, "Add typical state-estimate noise");
   app->add_option("--delay-ms", args->delay_ms, "State-estimate delay [ms]")
       ->check(CLI::Range(0.0, 1000.0))
       ->capture_default_str();
   app->add_option("--count", args->sweep_count, "attitude_sweep only: random attitudes")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   return {app, [args] { return compareCommand(*args); }};
 }

@@ -77,17 +77,17 @@ Command addSweepCommand(CLI::App& parent) {
       ->capture_default_str();
   app->add_option("--count", args->settings.random_cases,
                   "Random attitudes (the three exact half-turns come on top)")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   app->add_flag("!--no-half-turns", args->settings.include_half_turns,
                 "Leave out the exact 180 deg cases");
   app->add_option("--rate-fraction", args->settings.rate_fraction,
                   "Initial rates up to this fraction of the rate limit")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Range(0.0, 10.0))
       ->capture_default_str();
   app->add_option("--window", args->settings.recovery_window_s,
                   "Simulated time after the attitude is set [s]")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(0.001, 3600.0))
       ->capture_default_str();
   app->add_option("--vehicle", args->vehicle,
                   "Vehicle YAML file (default: the paper's AscTec Firefly)");
