@@ -211,6 +211,7 @@ TEST(RecoveryInFullPlant, FromExactly180DegreesWithMotorsAndRotorDrag) {
       settle = plant.time();
     }
   }
+  std::cout << "full plant, 180 deg about y: settled below 2 deg at " << settle << " s\n";
   EXPECT_LE(violation, 0.0);
   ASSERT_GE(settle, 0.0);
   EXPECT_LE(settle, 1.0);

@@ -3,7 +3,9 @@
 // recovery, the climbing spiral, the square with and without a rotor failure. Each has a typed
 // settings struct (defaults = the paper's experiment) and a registry factory using the defaults.
 // The attitude sweep is a batch of runs and lives in scenario/sweep.hpp.
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "so3nmpc/control/failure_detector.hpp"
 #include "so3nmpc/control/trajectories.hpp"
@@ -34,11 +36,11 @@ struct SpiralScenarioSettings {
   double duration_s = 20.0;
 };
 
-/// `square`: hover at the first corner; the WaypointReference flies the other three and back,
-/// switching corner once the vehicle is within the acceptance radius; heading along travel.
-/// Corners: origin, origin + side e1, + side (e1 + e2), + side e2, back to origin.
+/// `square`: hover at origin_W, one corner of the square; the WaypointReference flies the other
+/// three and back (origin + side e1, + side (e1 + e2), + side e2, origin), switching to the next
+/// corner once the vehicle is within the acceptance radius; heading along travel.
 struct SquareSettings {
-  Vec3 origin_W = Vec3(0.0, 0.0, 1.0);  ///< first corner; z is the altitude
+  Vec3 origin_W = Vec3(0.0, 0.0, 1.0);  ///< start and last corner; z is the altitude
   double side_m = 2.0;
   double acceptance_radius_m = 0.2;
   double max_speed_m_s = 1.0;

@@ -1,0 +1,114 @@
+# The NMPC attitude loop (Kamel et al. 2015): the OCP, the real-time-iteration solver and the
+# reference governor. Equals so3nmpc::nmpc::NmpcControllerSettings{}
+# (include/so3nmpc/nmpc/nmpc_attitude_controller.hpp); docs/formulation.md gives the reason for
+# every value. Read by so3nmpc::loadNmpcConfig (include/so3nmpc/io/nmpc_config.hpp). Every key is
+# optional (missing = the default below); unknown keys are errors.
+#
+# ---------------------------------------------------------------------------- the schema
+#   key                              unit          range                  default
+#   ocp:
+#     num_intervals                  -             [1, 400]               10
+#     horizon_s                      s             > 0                    0.05
+#     weights:                                     all >= 0 (R_U > 0)
+#       Q_R                          -             3 numbers              [2000, 2000, 2000]
+#       Q_omega                      s^2/rad^2     3 numbers              [10, 10, 10]
+#       Q_T                          1/N^2         number                 20
+#       R_U                          1/N^2         number > 0             1
+#       Q_R_terminal                 -             3 numbers              [40000, 40000, 250000]
+#       Q_omega_terminal             s^2/rad^2     3 numbers              [60, 60, 2700]
+#     omega_max_deg_s                deg/s         3 numbers >= 0         [0, 0, 0] (0 = vehicle's)
+#     rate_constraints               bool                                 true
+#     rate_penalty: {l1, l2}         -             l1 > 0, l2 >= 0        {1000, 100}
+#     terminal_cone                  bool                                 true
+#     cone_angle_deg                 deg           (0, 180]               60
+#     cone_penalty: {l1, l2}         -             l1 > 0, l2 >= 0        {10000, 10000}
+#     integrator:
+#       type                         crouch_grossman3 | rk4               crouch_grossman3
+#       exp                          rodrigues | truncated_series         rodrigues
+#       substeps                     -             >= 1                   1
+#     state_space                    euclidean | tangent                  euclidean
+#   rti:
+#     iterations_per_step            -             >= 1                   1
+#     run_to_convergence             bool                                 false
+#     max_iterations                 -             >= 1                   100
+#     step_tolerance                 -             > 0                    1.0e-9
+#     qp_solver                      condensing | riccati                 condensing
+#     feedback_budget_s              s             >= 0 (0 = none)        0
+#     orthonormality_tolerance       -             > 0                    1.0e-9
+#     projection_tolerance           -             >= orthonormality_tol  1.0e-2
+#     rate_sanity_factor             -             >= 1                   10
+#     relaxed_tolerance              -             > 0                    1.0e-6
+#     clip_tolerance                 N             > 0                    1.0e-6
+#   governor:
+#     enabled                        bool                                 true
+#     engage_angle_deg               deg           (0, 180)               30
+#     release_angle_deg              deg           (0, engage]            10
+#     tilt_acceleration_fraction     -             (0, 1]                 0.6
+#     tilt_deceleration_fraction     -             (0, 1]                 0.4
+#     yaw_acceleration_fraction      -             (0, 1]                 0.6
+#     yaw_deceleration_fraction      -             (0, 1]                 0.4
+#     heading_after_tilt_deg         deg           >= 0                   10
+#     rate_fraction                  -             (0, 1]                 0.7
+#     sticky_band_deg                deg           [0, 90)                15
+#     cone_margin                    -             >= 0                   0.1
+#   control_period_s                 s             >= 0 (0 = measured)    0
+# ----------------------------------------------------------------------------------------
+
+ocp:
+  # The paper's horizon and discretisation: 10 intervals of 5 ms, one per 200 Hz control step.
+  num_intervals: 10
+  horizon_s: 0.05
+  weights:
+    # Well-damped roll/pitch steps (10-60 deg settle to 2 deg in 0.1-0.3 s on the model).
+    Q_R: [2000.0, 2000.0, 2000.0]
+    Q_omega: [10.0, 10.0, 10.0]
+    # Collective thrust, which the position loop relies on.
+    Q_T: 20.0
+    # Regularisation and the choice among the thrust sets that give the same wrench.
+    R_U: 1.0
+    # The terminal weights stand in for the cost-to-go of a horizon that is short against the
+    # attitude's time constants; yaw, whose moment costs ~140x more thrust, needs far more.
+    Q_R_terminal: [40000.0, 40000.0, 250000.0]
+    Q_omega_terminal: [60.0, 60.0, 2700.0]
+  # 0 = the vehicle's gyro range (1000 deg/s for the Firefly's ADIS16448).
+  omega_max_deg_s: [0.0, 0.0, 0.0]
+  rate_constraints: true
+  rate_penalty: {l1: 1000.0, l2: 100.0}
+  # A guard beyond the position loop's 45 deg tilt limit; the penalty exceeds the multipliers.
+  terminal_cone: true
+  cone_angle_deg: 60.0
+  cone_penalty: {l1: 10000.0, l2: 10000.0}
+  integrator: {type: crouch_grossman3, exp: rodrigues, substeps: 1}
+  state_space: euclidean
+
+rti:
+  # Real-time iteration: one Gauss-Newton step per control step.
+  iterations_per_step: 1
+  run_to_convergence: false
+  max_iterations: 100
+  step_tolerance: 1.0e-9
+  qp_solver: condensing
+  feedback_budget_s: 0.0
+  orthonormality_tolerance: 1.0e-9
+  projection_tolerance: 1.0e-2
+  rate_sanity_factor: 10.0
+  relaxed_tolerance: 1.0e-6
+  clip_tolerance: 1.0e-6
+
+governor:
+  # Large errors get a flyable path instead of R_d (docs/formulation.md, section 5).
+  enabled: true
+  engage_angle_deg: 30.0
+  release_angle_deg: 10.0
+  tilt_acceleration_fraction: 0.6
+  # Braking plans with less: gyroscopic moments and the 25 ms spin-down eat into the margin.
+  tilt_deceleration_fraction: 0.4
+  yaw_acceleration_fraction: 0.6
+  yaw_deceleration_fraction: 0.4
+  heading_after_tilt_deg: 10.0
+  rate_fraction: 0.7
+  sticky_band_deg: 15.0
+  cone_margin: 0.1
+
+# 0: measured from the state estimates' time stamps.
+control_period_s: 0.0

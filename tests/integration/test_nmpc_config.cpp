@@ -1,0 +1,144 @@
+// configs/controllers/nmpc.yaml and its reader: the shipped file is exactly the defaults, every
+// key reaches its setting (angles converted from degrees), and bad input is reported with the
+// field, the value and the line.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "so3nmpc/io/nmpc_config.hpp"
+
+using namespace so3nmpc;
+using nmpc::NmpcControllerSettings;
+
+namespace {
+
+void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b) {
+  const auto near = [](double x, double y) { return std::abs(x - y) <= 1e-12 * (1 + std::abs(y)); };
+  const auto near3 = [&](const Vec3& x, const Vec3& y) {
+    return near(x.x(), y.x()) && near(x.y(), y.y()) && near(x.z(), y.z());
+  };
+  const ocp::OcpSettings &o = a.ocp, &p = b.ocp;
+  EXPECT_EQ(o.num_intervals, p.num_intervals);
+  EXPECT_TRUE(near(o.horizon_s, p.horizon_s));
+  EXPECT_TRUE(near3(o.weights.Q_R, p.weights.Q_R));
+  EXPECT_TRUE(near3(o.weights.Q_omega, p.weights.Q_omega));
+  EXPECT_TRUE(near(o.weights.Q_T, p.weights.Q_T));
+  EXPECT_TRUE(near(o.weights.R_U, p.weights.R_U));
+  EXPECT_TRUE(near3(o.weights.Q_R_terminal, p.weights.Q_R_terminal));
+  EXPECT_TRUE(near3(o.weights.Q_omega_terminal, p.weights.Q_omega_terminal));
+  EXPECT_TRUE(near3(o.omega_max_rad_s, p.omega_max_rad_s));
+  EXPECT_EQ(o.rate_constraints, p.rate_constraints);
+  EXPECT_TRUE(near(o.rate_penalty.l1, p.rate_penalty.l1) && near(o.rate_penalty.l2, p.rate_penalty.l2));
+  EXPECT_EQ(o.terminal_cone, p.terminal_cone);
+  EXPECT_TRUE(near(o.cone_angle_rad, p.cone_angle_rad));
+  EXPECT_TRUE(near(o.cone_penalty.l1, p.cone_penalty.l1) && near(o.cone_penalty.l2, p.cone_penalty.l2));
+  EXPECT_EQ(o.integrator.type, p.integrator.type);
+  EXPECT_EQ(o.integrator.exp, p.integrator.exp);
+  EXPECT_EQ(o.integrator.substeps, p.integrator.substeps);
+  EXPECT_EQ(o.state_space, p.state_space);
+  const nmpc::RtiSettings &r = a.rti, &q = b.rti;
+  EXPECT_EQ(r.iterations_per_step, q.iterations_per_step);
+  EXPECT_EQ(r.run_to_convergence, q.run_to_convergence);
+  EXPECT_EQ(r.max_iterations, q.max_iterations);
+  EXPECT_TRUE(near(r.step_tolerance, q.step_tolerance));
+  EXPECT_EQ(r.qp_solver, q.qp_solver);
+  EXPECT_TRUE(near(r.feedback_budget_s, q.feedback_budget_s));
+  EXPECT_TRUE(near(r.orthonormality_tolerance, q.orthonormality_tolerance));
+  EXPECT_TRUE(near(r.projection_tolerance, q.projection_tolerance));
+  EXPECT_TRUE(near(r.rate_sanity_factor, q.rate_sanity_factor));
+  EXPECT_TRUE(near(r.relaxed_tolerance, q.relaxed_tolerance));
+  EXPECT_TRUE(near(r.clip_tolerance, q.clip_tolerance));
+  const nmpc::GovernorSettings &g = a.governor, &h = b.governor;
+  EXPECT_EQ(g.enabled, h.enabled);
+  EXPECT_TRUE(near(g.engage_angle_rad, h.engage_angle_rad));
+  EXPECT_TRUE(near(g.release_angle_rad, h.release_angle_rad));
+  EXPECT_TRUE(near(g.tilt_acceleration_fraction, h.tilt_acceleration_fraction));
+  EXPECT_TRUE(near(g.tilt_deceleration_fraction, h.tilt_deceleration_fraction));
+  EXPECT_TRUE(near(g.yaw_acceleration_fraction, h.yaw_acceleration_fraction));
+  EXPECT_TRUE(near(g.yaw_deceleration_fraction, h.yaw_deceleration_fraction));
+  EXPECT_TRUE(near(g.heading_after_tilt_rad, h.heading_after_tilt_rad));
+  EXPECT_TRUE(near(g.rate_fraction, h.rate_fraction));
+  EXPECT_TRUE(near(g.sticky_band_rad, h.sticky_band_rad));
+  EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
+  EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
+}
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    parseNmpcConfig(yaml, "test.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(NmpcConfig, ShippedFileIsTheDefaults) {
+  const NmpcControllerSettings s = loadNmpcConfig(std::string(SO3NMPC_CONFIG_DIR) +
+                                                  "/controllers/nmpc.yaml");
+  expectSame(s, NmpcControllerSettings{});
+  expectSame(parseNmpcConfig("", "empty"), NmpcControllerSettings{});
+}
+
+TEST(NmpcConfig, EveryKeyReachesItsSetting) {
+  const NmpcControllerSettings s = parseNmpcConfig(R"(
+ocp:
+  num_intervals: 20
+  horizon_s: 0.1
+  weights: {Q_R: [1, 2, 3], Q_T: 5, R_U: 0.5}
+  omega_max_deg_s: [500, 500, 200]
+  cone_angle_deg: 45
+  cone_penalty: {l1: 7}
+  integrator: {type: rk4, exp: truncated_series, substeps: 2}
+  state_space: tangent
+rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
+governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5}
+control_period_s: 0.01
+)", "inline");
+  EXPECT_EQ(s.ocp.num_intervals, 20);
+  EXPECT_EQ(s.ocp.weights.Q_R, Vec3(1, 2, 3));
+  EXPECT_EQ(s.ocp.weights.Q_omega, ocp::OcpWeights{}.Q_omega);  // untouched default
+  EXPECT_NEAR(s.ocp.omega_max_rad_s.z(), 200 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(s.ocp.cone_angle_rad, M_PI / 4, 1e-12);
+  EXPECT_EQ(s.ocp.cone_penalty.l1, 7.0);
+  EXPECT_EQ(s.ocp.integrator.type, IntegratorType::kRk4);
+  EXPECT_EQ(s.ocp.integrator.exp, ExpMethod::kTruncatedSeries);
+  EXPECT_EQ(s.ocp.state_space, ocp::StateSpaceKind::kTangent);
+  EXPECT_EQ(s.rti.qp_solver, "riccati");
+  EXPECT_TRUE(s.rti.run_to_convergence);
+  EXPECT_FALSE(s.governor.enabled);
+  EXPECT_NEAR(s.governor.release_angle_rad, 5 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.control_period_s, 0.01);
+}
+
+TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
+  std::string e = errorOf("ocp:\n  weights:\n    Q_RR: [1, 2, 3]\n");
+  EXPECT_NE(e.find("test.yaml:3: ocp.weights.Q_RR: unknown key"), std::string::npos) << e;
+  e = errorOf("ocp:\n  num_intervals: ten\n");
+  EXPECT_NE(e.find("ocp.num_intervals: expected a number, got 'ten'"), std::string::npos) << e;
+  e = errorOf("ocp:\n  num_intervals: 2.5\n");
+  EXPECT_NE(e.find("expected a whole number"), std::string::npos) << e;
+  e = errorOf("ocp:\n  horizon_s: \"0.05\"\n");
+  EXPECT_NE(e.find("the string '0.05'"), std::string::npos) << e;
+  e = errorOf("ocp:\n  weights: {Q_R: [1, 2]}\n");
+  EXPECT_NE(e.find("ocp.weights.Q_R: expected a list of three numbers"), std::string::npos) << e;
+  e = errorOf("rti:\n  qp_solver: simplex\n");
+  EXPECT_NE(e.find("rti.qp_solver: expected condensing or riccati, got 'simplex'"),
+            std::string::npos)
+      << e;
+  e = errorOf("governor:\n  enabled: yes\n");
+  EXPECT_NE(e.find("governor.enabled: expected true or false"), std::string::npos) << e;
+  // Range checks come from validate(), located in the file.
+  e = errorOf("ocp:\n  weights:\n    R_U: 0\n");
+  EXPECT_NE(e.find("test.yaml:3: ocp.weights.R_U: must be > 0"), std::string::npos) << e;
+  e = errorOf("governor:\n  release_angle_deg: 50\n");
+  EXPECT_NE(e.find("governor.release_angle_deg"), std::string::npos) << e;
+  e = errorOf("ocp:\n  integrator: {substeps: 0}\n");
+  EXPECT_NE(e.find("ocp.integrator"), std::string::npos) << e;
+  EXPECT_NE(e.find("substeps"), std::string::npos) << e;
+  e = errorOf("ocp: [1, 2\n");
+  EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
+  EXPECT_THROW(loadNmpcConfig("/nonexistent/nmpc.yaml"), ConfigError);
+}
+
+}  // namespace
