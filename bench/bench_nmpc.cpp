@@ -49,8 +49,8 @@ void BM_RtiPhase(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   ocp::OcpSettings os;
   os.num_intervals = N;
-  os.state_space = state.range(4) == 0 ? ocp::StateSpaceKind::kEuclidean
-                                       : ocp::StateSpaceKind::kTangent;
+  os.state_space =
+      state.range(4) == 0 ? ocp::StateSpaceKind::kEuclidean : ocp::StateSpaceKind::kTangent;
   const ocp::AttitudeOcp ocp(firefly(), os);
   nmpc::RtiSettings rs;
   rs.qp_solver = kSolvers[state.range(1)];
@@ -59,8 +59,8 @@ void BM_RtiPhase(benchmark::State& state) {
   for (int k = 0; k <= N; ++k) solver.setNodeParams(k, p);
   const bool manoeuvre = state.range(2) == 1;
   const bool time_prepare = state.range(3) == 0;
-  const Vec12 start = packAttitude(
-      manoeuvre ? so3::exp(Vec3(M_PI / 2, 0.0, 0.0)) : Mat3::Identity(), Vec3::Zero());
+  const Vec12 start =
+      packAttitude(manoeuvre ? so3::exp(Vec3(M_PI / 2, 0.0, 0.0)) : Mat3::Identity(), Vec3::Zero());
   const int cycle = static_cast<int>(0.5 / ocp.dt());
   std::mt19937 rng(7);
   std::normal_distribution<double> noise(0.0, 0.02);  // rad/s per step

@@ -119,7 +119,8 @@ class Reader {
 template <class F>
 void ifPresent(const YAML::Node& map, const std::string& path, const char* key, F&& f) {
   const YAML::Node n = map[key];
-  if (n.IsDefined()) f(n, join(path, key));
+  const std::string field = join(path, key);
+  if (n.IsDefined()) f(n, field);
 }
 
 void readPenalty(const Reader& rd, const YAML::Node& n, const std::string& path,
@@ -135,7 +136,8 @@ void readOcp(const Reader& rd, const YAML::Node& n, ocp::OcpSettings* s) {
               {"num_intervals", "horizon_s", "weights", "omega_max_deg_s", "rate_constraints",
                "rate_penalty", "terminal_cone", "cone_angle_deg", "cone_penalty", "integrator",
                "state_space"});
-  ifPresent(n, path, "num_intervals", [&](auto& v, auto& f) { s->num_intervals = rd.integer(v, f); });
+  ifPresent(n, path, "num_intervals",
+            [&](auto& v, auto& f) { s->num_intervals = rd.integer(v, f); });
   ifPresent(n, path, "horizon_s", [&](auto& v, auto& f) { s->horizon_s = rd.number(v, f); });
   ifPresent(n, path, "weights", [&](const YAML::Node& w, const std::string& wp) {
     rd.checkMap(w, wp, {"Q_R", "Q_omega", "Q_T", "R_U", "Q_R_terminal", "Q_omega_terminal"});
@@ -154,7 +156,8 @@ void readOcp(const Reader& rd, const YAML::Node& n, ocp::OcpSettings* s) {
             [&](auto& v, auto& f) { s->rate_constraints = rd.boolean(v, f); });
   ifPresent(n, path, "rate_penalty",
             [&](auto& v, auto& f) { readPenalty(rd, v, f, &s->rate_penalty); });
-  ifPresent(n, path, "terminal_cone", [&](auto& v, auto& f) { s->terminal_cone = rd.boolean(v, f); });
+  ifPresent(n, path, "terminal_cone",
+            [&](auto& v, auto& f) { s->terminal_cone = rd.boolean(v, f); });
   ifPresent(n, path, "cone_angle_deg",
             [&](auto& v, auto& f) { s->cone_angle_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "cone_penalty",
@@ -171,11 +174,13 @@ void readOcp(const Reader& rd, const YAML::Node& n, ocp::OcpSettings* s) {
                               ? ExpMethod::kRodrigues
                               : ExpMethod::kTruncatedSeries;
     });
-    ifPresent(i, ip, "substeps", [&](auto& v, auto& f) { s->integrator.substeps = rd.integer(v, f); });
+    ifPresent(i, ip, "substeps",
+              [&](auto& v, auto& f) { s->integrator.substeps = rd.integer(v, f); });
   });
   ifPresent(n, path, "state_space", [&](auto& v, auto& f) {
-    s->state_space = rd.choice(v, f, {"euclidean", "tangent"}) == 0 ? ocp::StateSpaceKind::kEuclidean
-                                                                      : ocp::StateSpaceKind::kTangent;
+    s->state_space = rd.choice(v, f, {"euclidean", "tangent"}) == 0
+                         ? ocp::StateSpaceKind::kEuclidean
+                         : ocp::StateSpaceKind::kTangent;
   });
 }
 
@@ -183,15 +188,16 @@ void readRti(const Reader& rd, const YAML::Node& n, nmpc::RtiSettings* s) {
   const std::string path = "rti";
   rd.checkMap(n, path,
               {"iterations_per_step", "run_to_convergence", "max_iterations", "step_tolerance",
-               "qp_solver", "feedback_budget_s", "orthonormality_tolerance",
-               "projection_tolerance", "rate_sanity_factor", "relaxed_tolerance",
-               "clip_tolerance"});
+               "qp_solver", "feedback_budget_s", "orthonormality_tolerance", "projection_tolerance",
+               "rate_sanity_factor", "relaxed_tolerance", "clip_tolerance"});
   ifPresent(n, path, "iterations_per_step",
             [&](auto& v, auto& f) { s->iterations_per_step = rd.integer(v, f); });
   ifPresent(n, path, "run_to_convergence",
             [&](auto& v, auto& f) { s->run_to_convergence = rd.boolean(v, f); });
-  ifPresent(n, path, "max_iterations", [&](auto& v, auto& f) { s->max_iterations = rd.integer(v, f); });
-  ifPresent(n, path, "step_tolerance", [&](auto& v, auto& f) { s->step_tolerance = rd.number(v, f); });
+  ifPresent(n, path, "max_iterations",
+            [&](auto& v, auto& f) { s->max_iterations = rd.integer(v, f); });
+  ifPresent(n, path, "step_tolerance",
+            [&](auto& v, auto& f) { s->step_tolerance = rd.number(v, f); });
   ifPresent(n, path, "qp_solver", [&](auto& v, auto& f) {
     s->qp_solver = rd.choice(v, f, {"condensing", "riccati"}) == 0 ? "condensing" : "riccati";
   });
@@ -205,16 +211,17 @@ void readRti(const Reader& rd, const YAML::Node& n, nmpc::RtiSettings* s) {
             [&](auto& v, auto& f) { s->rate_sanity_factor = rd.number(v, f); });
   ifPresent(n, path, "relaxed_tolerance",
             [&](auto& v, auto& f) { s->relaxed_tolerance = rd.number(v, f); });
-  ifPresent(n, path, "clip_tolerance", [&](auto& v, auto& f) { s->clip_tolerance = rd.number(v, f); });
+  ifPresent(n, path, "clip_tolerance",
+            [&](auto& v, auto& f) { s->clip_tolerance = rd.number(v, f); });
 }
 
 void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings* s) {
   const std::string path = "governor";
-  rd.checkMap(n, path,
-              {"enabled", "engage_angle_deg", "release_angle_deg", "tilt_acceleration_fraction",
-               "tilt_deceleration_fraction", "yaw_acceleration_fraction",
-               "yaw_deceleration_fraction", "heading_after_tilt_deg", "rate_fraction",
-               "sticky_band_deg", "cone_margin"});
+  rd.checkMap(
+      n, path,
+      {"enabled", "engage_angle_deg", "release_angle_deg", "tilt_acceleration_fraction",
+       "tilt_deceleration_fraction", "yaw_acceleration_fraction", "yaw_deceleration_fraction",
+       "heading_after_tilt_deg", "rate_fraction", "sticky_band_deg", "cone_margin"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -230,7 +237,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->yaw_deceleration_fraction = rd.number(v, f); });
   ifPresent(n, path, "heading_after_tilt_deg",
             [&](auto& v, auto& f) { s->heading_after_tilt_rad = rd.number(v, f) * kDeg; });
-  ifPresent(n, path, "rate_fraction", [&](auto& v, auto& f) { s->rate_fraction = rd.number(v, f); });
+  ifPresent(n, path, "rate_fraction",
+            [&](auto& v, auto& f) { s->rate_fraction = rd.number(v, f); });
   ifPresent(n, path, "sticky_band_deg",
             [&](auto& v, auto& f) { s->sticky_band_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });
@@ -280,9 +288,9 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
       const std::string key(deg);
       const std::size_t at = yaml_field.find(key);
       if (at != std::string::npos) {
-        yaml_field.replace(at, key.size(), key == "omega_max_rad_s"
-                                               ? std::string("omega_max_deg_s")
-                                               : key.substr(0, key.size() - 4) + "_deg");
+        yaml_field.replace(at, key.size(),
+                           key == "omega_max_rad_s" ? std::string("omega_max_deg_s")
+                                                    : key.substr(0, key.size() - 4) + "_deg");
       }
     }
     rd.fail(find(root, yaml_field), yaml_field, problem + " (value in SI units)");

@@ -1,12 +1,11 @@
 #include "so3nmpc/nmpc/nmpc_attitude_controller.hpp"
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
-
-#include <Eigen/LU>
 
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
@@ -176,14 +175,15 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
     p.cone_cos_min = cone;
     if (governed && k == ocp_.N()) {
       // Relax the cone to what the planned path reaches, so it guards instead of fighting.
-      p.cone_cos_min = std::clamp(std::min(cone, p.R_d(2, 2) - settings_.governor.cone_margin),
-                                  -1.0, 1.0);
+      p.cone_cos_min =
+          std::clamp(std::min(cone, p.R_d(2, 2) - settings_.governor.cone_margin), -1.0, 1.0);
     }
     solver_.setNodeParams(k, p);
   }
 }
 
-RotorCommand NmpcAttitudeController::update(const StateEstimate& est, const AttitudeTarget& target) {
+RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
+                                            const AttitudeTarget& target) {
   const Vec12 x = packAttitude(est.R_WB, est.omega_B);
   if (measure_period_ && std::isfinite(est.t_s)) {
     if (have_last_t_ && est.t_s > last_t_s_) {

@@ -24,8 +24,8 @@ std::string validate(const GovernorSettings& s) {
     e << "engage_angle_rad must be in (0, pi), got " << s.engage_angle_rad;
   } else if (!(std::isfinite(s.release_angle_rad) && s.release_angle_rad > 0.0 &&
                s.release_angle_rad <= s.engage_angle_rad)) {
-    e << "release_angle_rad must be in (0, engage_angle_rad = " << s.engage_angle_rad
-      << "], got " << s.release_angle_rad;
+    e << "release_angle_rad must be in (0, engage_angle_rad = " << s.engage_angle_rad << "], got "
+      << s.release_angle_rad;
   } else if (!fraction(s.tilt_acceleration_fraction)) {
     e << "tilt_acceleration_fraction must be in (0, 1], got " << s.tilt_acceleration_fraction;
   } else if (!fraction(s.tilt_deceleration_fraction)) {
@@ -117,14 +117,12 @@ void ReferenceGovernor::profile(double goal, double v0, double accel, double dec
 }
 
 bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeTarget& target,
-                             const RotorVec& f_min, const RotorVec& f_max,
-                             GovernedReference* out) {
+                             const RotorVec& f_min, const RotorVec& f_max, GovernedReference* out) {
   if (!settings_.enabled) return false;
   const Mat3 E = R.transpose() * target.R_d;  // the error in the body frame of R
   // With a free heading only the tilt is an error.
-  const double theta = target.free_heading
-                           ? std::atan2(E.col(2).head<2>().norm(), E(2, 2))
-                           : so3::angle(E);
+  const double theta =
+      target.free_heading ? std::atan2(E.col(2).head<2>().norm(), E(2, 2)) : so3::angle(E);
   if (engaged_ && theta < settings_.release_angle_rad) {
     reset();
     return false;

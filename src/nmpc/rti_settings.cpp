@@ -25,8 +25,8 @@ std::string validate(const RtiSettings& s) {
     e << "orthonormality_tolerance must be a positive number, got " << s.orthonormality_tolerance;
   } else if (!(std::isfinite(s.projection_tolerance) &&
                s.projection_tolerance >= s.orthonormality_tolerance)) {
-    e << "projection_tolerance must be >= orthonormality_tolerance ("
-      << s.orthonormality_tolerance << "), got " << s.projection_tolerance;
+    e << "projection_tolerance must be >= orthonormality_tolerance (" << s.orthonormality_tolerance
+      << "), got " << s.projection_tolerance;
   } else if (!(std::isfinite(s.rate_sanity_factor) && s.rate_sanity_factor >= 1.0)) {
     e << "rate_sanity_factor must be >= 1, got " << s.rate_sanity_factor;
   } else if (!positive(s.relaxed_tolerance)) {

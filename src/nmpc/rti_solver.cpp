@@ -15,7 +15,8 @@ namespace {
 using ocp::kMaxNdx;
 using ocp::kMaxStageResiduals;
 /// Residual Jacobian in the solver's coordinates (ny x ndx).
-using StageJdx = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStageResiduals, kMaxNdx>;
+using StageJdx =
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxStageResiduals, kMaxNdx>;
 using TerminalJdx = Eigen::Matrix<double, ocp::kTerminalResiduals, Eigen::Dynamic, 0,
                                   ocp::kTerminalResiduals, kMaxNdx>;
 using ConstraintJdx =
@@ -135,8 +136,10 @@ void RtiSolver::reset() {
 void RtiSolver::shift(int m) {
   m = std::clamp(m, 0, N_);
   if (m == 0) return;
-  for (int k = 0; k + m <= N_; ++k) x_[static_cast<std::size_t>(k)] = x_[static_cast<std::size_t>(k + m)];
-  for (int k = 0; k + m < N_; ++k) u_[static_cast<std::size_t>(k)] = u_[static_cast<std::size_t>(k + m)];
+  for (int k = 0; k + m <= N_; ++k)
+    x_[static_cast<std::size_t>(k)] = x_[static_cast<std::size_t>(k + m)];
+  for (int k = 0; k + m < N_; ++k)
+    u_[static_cast<std::size_t>(k)] = u_[static_cast<std::size_t>(k + m)];
   // The new tail holds the last thrusts and is simulated, so it has no defect.
   const RotorVec u_last = u_[static_cast<std::size_t>(N_ - 1)];
   for (int k = N_ - m; k < N_; ++k) {
@@ -374,7 +377,8 @@ const RtiResult& RtiSolver::feedback(const Vec12& x_hat, RotorVec* u0) {
     result_.qp_status = st;
     result_.qp_iterations += sol_.iterations;
     bool finite = usableQpStatus(st);
-    for (int k = 0; finite && k <= N_; ++k) finite = sol_.x[static_cast<std::size_t>(k)].allFinite();
+    for (int k = 0; finite && k <= N_; ++k)
+      finite = sol_.x[static_cast<std::size_t>(k)].allFinite();
     for (int k = 0; finite && k < N_; ++k) finite = sol_.u[static_cast<std::size_t>(k)].allFinite();
     if (!finite) {
       failed = true;

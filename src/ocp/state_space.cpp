@@ -40,8 +40,8 @@ void EuclideanStateSpace::jacobianIntegrate(const Vec12& /*x*/, const TangentVec
   J_dx->setIdentity(kNx, kNx);
 }
 
-void EuclideanStateSpace::jacobianDiff(const Vec12& /*x0*/, const Vec12& /*x1*/,
-                                       DiffJacobian* J_x0, DiffJacobian* J_x1) const {
+void EuclideanStateSpace::jacobianDiff(const Vec12& /*x0*/, const Vec12& /*x1*/, DiffJacobian* J_x0,
+                                       DiffJacobian* J_x1) const {
   if (J_x0) *J_x0 = -Mat12::Identity();
   if (J_x1) J_x1->setIdentity(kNx, kNx);
 }

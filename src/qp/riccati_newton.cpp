@@ -23,7 +23,7 @@ void symmetrize(Eigen::MatrixXd& P) {
 }  // namespace
 
 RiccatiStage::RiccatiStage(int nx, int nu_in, int ng_in)
-    : nu(nu_in), ng(ng_in), m(2 * nu_in + 4 * ng_in) {
+    : nu(nu_in), ng(ng_in), m(2 * nu_in + 4 * ng_in), llt(nu_in) {
   u.setZero(nu);
   x.setZero(nx);
   pi.setZero(nu > 0 ? nx : 0);
@@ -63,7 +63,6 @@ RiccatiStage::RiccatiStage(int nx, int nu_in, int ng_in)
   RK.setZero(nu, nx);
   Re.setZero(nu, nu);
   Se.setZero(nu, nx);
-  llt = Eigen::LLT<Eigen::MatrixXd>(nu);
   p.setZero(nx);
   kk.setZero(nu);
   v.setZero(nx);

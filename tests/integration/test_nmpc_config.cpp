@@ -29,10 +29,12 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near3(o.weights.Q_omega_terminal, p.weights.Q_omega_terminal));
   EXPECT_TRUE(near3(o.omega_max_rad_s, p.omega_max_rad_s));
   EXPECT_EQ(o.rate_constraints, p.rate_constraints);
-  EXPECT_TRUE(near(o.rate_penalty.l1, p.rate_penalty.l1) && near(o.rate_penalty.l2, p.rate_penalty.l2));
+  EXPECT_TRUE(near(o.rate_penalty.l1, p.rate_penalty.l1) &&
+              near(o.rate_penalty.l2, p.rate_penalty.l2));
   EXPECT_EQ(o.terminal_cone, p.terminal_cone);
   EXPECT_TRUE(near(o.cone_angle_rad, p.cone_angle_rad));
-  EXPECT_TRUE(near(o.cone_penalty.l1, p.cone_penalty.l1) && near(o.cone_penalty.l2, p.cone_penalty.l2));
+  EXPECT_TRUE(near(o.cone_penalty.l1, p.cone_penalty.l1) &&
+              near(o.cone_penalty.l2, p.cone_penalty.l2));
   EXPECT_EQ(o.integrator.type, p.integrator.type);
   EXPECT_EQ(o.integrator.exp, p.integrator.exp);
   EXPECT_EQ(o.integrator.substeps, p.integrator.substeps);
@@ -74,8 +76,8 @@ std::string errorOf(const std::string& yaml) {
 }
 
 TEST(NmpcConfig, ShippedFileIsTheDefaults) {
-  const NmpcControllerSettings s = loadNmpcConfig(std::string(SO3NMPC_CONFIG_DIR) +
-                                                  "/controllers/nmpc.yaml");
+  const NmpcControllerSettings s =
+      loadNmpcConfig(std::string(SO3NMPC_CONFIG_DIR) + "/controllers/nmpc.yaml");
   expectSame(s, NmpcControllerSettings{});
   expectSame(parseNmpcConfig("", "empty"), NmpcControllerSettings{});
 }
@@ -94,7 +96,8 @@ ocp:
 rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
 governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5}
 control_period_s: 0.01
-)", "inline");
+)",
+                                                   "inline");
   EXPECT_EQ(s.ocp.num_intervals, 20);
   EXPECT_EQ(s.ocp.weights.Q_R, Vec3(1, 2, 3));
   EXPECT_EQ(s.ocp.weights.Q_omega, ocp::OcpWeights{}.Q_omega);  // untouched default

@@ -75,9 +75,8 @@ RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s,
       }
       st.finite = st.finite && cmd.allFinite() && cmd.size() == n;
       for (int j = 0; j < n; ++j) {
-        st.max_bound_violation_N =
-            std::max({st.max_bound_violation_N, v.params().f_min_N - cmd(j),
-                      cmd(j) - v.params().f_max_N});
+        st.max_bound_violation_N = std::max(
+            {st.max_bound_violation_N, v.params().f_min_N - cmd(j), cmd(j) - v.params().f_max_N});
       }
     }
     for (int j = 0; j < n; ++j) {
@@ -131,8 +130,7 @@ INSTANTIATE_TEST_SUITE_P(
     PaperStarts, RecoveryTest,
     ::testing::Values(Start{"x90", Vec3(1, 0, 0), 90.0}, Start{"y90", Vec3(0, 1, 0), 90.0},
                       Start{"diag90", Vec3(1, 1, 0), 90.0}, Start{"x180", Vec3(1, 0, 0), 180.0},
-                      Start{"y180", Vec3(0, 1, 0), 180.0},
-                      Start{"diag180", Vec3(1, 1, 0), 180.0}),
+                      Start{"y180", Vec3(0, 1, 0), 180.0}, Start{"diag180", Vec3(1, 1, 0), 180.0}),
     [](const ::testing::TestParamInfo<Start>& i) { return std::string(i.param.name); });
 
 TEST(LiteralPaperOcp, StaysUpsideDownFromExactly180DegreesAndFallsIntoTheFalseMinimum) {

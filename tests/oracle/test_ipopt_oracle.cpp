@@ -41,9 +41,8 @@ struct SoftSide {
 /// The discretised OCP as an Ipopt TNLP. Variables [x_0, u_0, ..., x_{N-1}, u_{N-1}, x_N, s].
 class OcpNlp final : public Ipopt::TNLP {
  public:
-  OcpNlp(const ocp::AttitudeOcp& ocp, const std::vector<ocp::NodeParams>& params,
-         const Vec12& x0, const std::vector<Vec12>& xs_guess,
-         const std::vector<RotorVec>& us_guess)
+  OcpNlp(const ocp::AttitudeOcp& ocp, const std::vector<ocp::NodeParams>& params, const Vec12& x0,
+         const std::vector<Vec12>& xs_guess, const std::vector<RotorVec>& us_guess)
       : ocp_(ocp), params_(params), x0_(x0), xg_(xs_guess), ug_(us_guess) {
     N_ = ocp.N();
     nu_ = ocp.nu();
@@ -123,7 +122,8 @@ class OcpNlp final : public Ipopt::TNLP {
 
   bool eval_f(Index, const Number* z, bool, Number& f) override {
     f = 0.0;
-    for (int k = 0; k < N_; ++k) f += ocp_.stageCost(params_[static_cast<std::size_t>(k)], x(z, k), u(z, k));
+    for (int k = 0; k < N_; ++k)
+      f += ocp_.stageCost(params_[static_cast<std::size_t>(k)], x(z, k), u(z, k));
     f += ocp_.terminalCost(params_.back(), x(z, N_));
     for (std::size_t s = 0; s < slack_l1_.size(); ++s) {
       const double v = z[sIndex(static_cast<int>(s))];
@@ -150,7 +150,8 @@ class OcpNlp final : public Ipopt::TNLP {
     const Vec12 gN = 2.0 * JN.transpose() * rN;
     for (int i = 0; i < 12; ++i) grad[xIndex(N_) + i] += gN(i);
     for (std::size_t s = 0; s < slack_l1_.size(); ++s) {
-      grad[sIndex(static_cast<int>(s))] = slack_l1_[s] + slack_l2_[s] * z[sIndex(static_cast<int>(s))];
+      grad[sIndex(static_cast<int>(s))] =
+          slack_l1_[s] + slack_l2_[s] * z[sIndex(static_cast<int>(s))];
     }
     return true;
   }
@@ -209,7 +210,8 @@ class OcpNlp final : public Ipopt::TNLP {
       const Index r = 12 * N_ + static_cast<Index>(i);
       ocp::ConstraintVec g;
       ocp::ConstraintJx G;
-      ocp_.constraints(sd.node, values ? x(z, sd.node) : xg_[static_cast<std::size_t>(sd.node)], &g, &G);
+      ocp_.constraints(sd.node, values ? x(z, sd.node) : xg_[static_cast<std::size_t>(sd.node)], &g,
+                       &G);
       int col = 0;
       G.row(sd.row).cwiseAbs().maxCoeff(&col);  // every row reads one embedding entry
       if (values) {
@@ -419,8 +421,7 @@ INSTANTIATE_TEST_SUITE_P(
         // 90 degrees: the terminal cone is relaxed and rotors saturate.
         Case{"tilt90", Vec3(M_PI / 2, 0.0, 0.0), Vec3::Zero(), Vec3::Zero(), Vec3::Zero()},
         // Spinning above the 17.45 rad/s rate limit: the soft rate rows are relaxed.
-        Case{"fast_spin", Vec3(0.2, 0.1, 0.0), Vec3(18.5, 0.0, 3.0), Vec3::Zero(),
-             Vec3::Zero()}),
+        Case{"fast_spin", Vec3(0.2, 0.1, 0.0), Vec3(18.5, 0.0, 3.0), Vec3::Zero(), Vec3::Zero()}),
     [](const ::testing::TestParamInfo<Case>& i) { return std::string(i.param.name); });
 
 }  // namespace

@@ -41,7 +41,7 @@ std::string validate(const NmpcControllerSettings& s);
 
 /// What the last update() did, beyond the RotorCommand.
 struct NmpcStepInfo {
-  RtiResult rti;               ///< feedback result (status, QP iterations, slack, clipping)
+  RtiResult rti;  ///< feedback result (status, QP iterations, slack, clipping)
   double feedback_time_s = 0.0;
   double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
   bool governor_engaged = false;

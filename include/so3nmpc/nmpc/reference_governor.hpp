@@ -18,14 +18,14 @@
 // fraction of the angular acceleration the rotors can give about a (roll/pitch) and about b3
 // (yaw), starting from the current rate. The tilt goes first because it is fast (small inertia,
 // long lever arms) and because thrust pointing down is what brings the vehicle down; the slow
-// yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration is returned too:
-// the controller turns it into the thrusts U_ss the input cost is measured from, so the cost does
-// not fight the moments the path needs (the heading moments in particular cost a lot of thrust).
-// Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis flips b3.
-// The governor then takes the horizontal axis of the full geodesic when the heading is tracked
-// (E is then a half-turn about it, so no heading is lost), or the body axis with the smallest
-// inertia perpendicular to b3 when the heading is free (roll for the Firefly), and keeps that
-// choice (sticky, in the world frame) until the error has left the ambiguous region, so noise
+// yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration
+// is returned too: the controller turns it into the thrusts U_ss the input cost is measured from,
+// so the cost does not fight the moments the path needs (the heading moments in particular cost a
+// lot of thrust). Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis
+// flips b3. The governor then takes the horizontal axis of the full geodesic when the heading is
+// tracked (E is then a half-turn about it, so no heading is lost), or the body axis with the
+// smallest inertia perpendicular to b3 when the heading is free (roll for the Firefly), and keeps
+// that choice (sticky, in the world frame) until the error has left the ambiguous region, so noise
 // cannot make it chatter between directions.
 #include <array>
 
@@ -95,8 +95,8 @@ class ReferenceGovernor {
 
   /// Plans from the anchor (R, omega) for `target` and rotor bounds [f_min, f_max]. Returns
   /// false (and leaves `out` alone) when the governor is disengaged: use R_d. Allocation-free.
-  bool plan(const Mat3& R, const Vec3& omega_B, const AttitudeTarget& target,
-            const RotorVec& f_min, const RotorVec& f_max, GovernedReference* out);
+  bool plan(const Mat3& R, const Vec3& omega_B, const AttitudeTarget& target, const RotorVec& f_min,
+            const RotorVec& f_max, GovernedReference* out);
 
   bool engaged() const { return engaged_; }
   /// Forgets the engagement and the sticky axis.

@@ -44,14 +44,14 @@ std::string validate(const RtiSettings& s);
 struct RtiResult {
   ControlStatus status = ControlStatus::kOk;
   qp::QpStatus qp_status = qp::QpStatus::kSolved;  ///< status of the last QP solved
-  bool projected = false;      ///< the measured attitude was projected onto SO(3)
-  bool clipped = false;        ///< the returned thrusts had to be clipped into their bounds
-  int sqp_iterations = 0;      ///< Gauss-Newton iterations completed in this feedback
-  int qp_iterations = 0;       ///< QP solver iterations, summed over them
-  double objective = 0.0;      ///< Gauss-Newton model of the cost at the returned iterate
-  double max_slack = 0.0;      ///< largest soft-constraint relaxation in the last QP
-  int relaxed_rows = 0;        ///< soft rows relaxed in the last QP
-  double step_norm = 0.0;      ///< infinity norm of the last step
+  bool projected = false;        ///< the measured attitude was projected onto SO(3)
+  bool clipped = false;          ///< the returned thrusts had to be clipped into their bounds
+  int sqp_iterations = 0;        ///< Gauss-Newton iterations completed in this feedback
+  int qp_iterations = 0;         ///< QP solver iterations, summed over them
+  double objective = 0.0;        ///< Gauss-Newton model of the cost at the returned iterate
+  double max_slack = 0.0;        ///< largest soft-constraint relaxation in the last QP
+  int relaxed_rows = 0;          ///< soft rows relaxed in the last QP
+  double step_norm = 0.0;        ///< infinity norm of the last step
   double prepare_time_s = 0.0;   ///< duration of the prepare() that set up this feedback
   double feedback_time_s = 0.0;  ///< duration of this feedback()
 };

@@ -9,8 +9,8 @@
 //                                                               bound is a node parameter)
 //
 // with the least-squares residuals (all weights diagonal, sqrt taken entry-wise)
-//   r_k = [ sqrt(Q_R) e_R ; sqrt(Q_omega) e_omega ; sqrt(Q_T) (sum f - |T_d|) ; sqrt(R_U) (f - U_ss) ]
-//   r_N = [ sqrt(P_R) e_R ; sqrt(P_omega) e_omega ]
+//   r_k = [ sqrt(Q_R) e_R; sqrt(Q_omega) e_omega; sqrt(Q_T) (sum f - |T_d|); sqrt(R_U) (f - U_ss) ]
+//   r_N = [ sqrt(P_R) e_R; sqrt(P_omega) e_omega ]
 //   e_R = 1/2 (R_d^T R - R^T R_d)^vee,  e_omega = omega - R^T R_d omega_d.
 // Every residual and constraint is returned with its Jacobian with respect to the 12 embedding
 // coordinates X = [b1 b2 b3 omega_B]; a solver maps them to its own coordinates through the

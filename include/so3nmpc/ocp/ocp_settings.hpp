@@ -14,9 +14,9 @@ namespace so3nmpc::ocp {
 /// e.g. h_R = e_R^T diag(Q_R) e_R, with no factor 1/2 and no scaling by the interval length.
 struct OcpWeights {
   Vec3 Q_R = Vec3(2000.0, 2000.0, 2000.0);  ///< on e_R (dimensionless, |e_R| = sin angle)
-  Vec3 Q_omega = Vec3(10.0, 10.0, 10.0);     ///< on e_omega [1/(rad/s)^2]
-  double Q_T = 20.0;                         ///< on sum(f) - |T_d| [1/N^2]
-  double R_U = 1.0;                          ///< on f - U_ss [1/N^2]; must be > 0
+  Vec3 Q_omega = Vec3(10.0, 10.0, 10.0);    ///< on e_omega [1/(rad/s)^2]
+  double Q_T = 20.0;                        ///< on sum(f) - |T_d| [1/N^2]
+  double R_U = 1.0;                         ///< on f - U_ss [1/N^2]; must be > 0
   /// On e_R at the last node. Large, because a 50 ms horizon is short against the attitude's
   /// time constants: the terminal weight stands in for the cost-to-go (docs/formulation.md).
   Vec3 Q_R_terminal = Vec3(40000.0, 40000.0, 250000.0);

@@ -9,8 +9,9 @@
 // Two spaces are provided:
 //  - EuclideanStateSpace (the paper's choice, ndx = 12): x (+) dx = x + dx. The nine entries of R
 //    are independent coordinates; only the dynamics keep them on SO(3).
-//  - TangentStateSpace (ndx = 6): dx = [delta; d_omega], x (+) dx = [R exp(delta^); omega + d_omega].
-//    Every iterate stays on SO(3) exactly and the QP is half the size.
+//  - TangentStateSpace (ndx = 6): dx = [delta; d_omega],
+//    x (+) dx = [R exp(delta^); omega + d_omega]. Every iterate stays on SO(3) exactly and the
+//    QP is half the size.
 //
 // Jacobian convention: J_x = d(...)/dx is taken with respect to the 12 embedding coordinates
 // (ndx x 12 for diff). For the tangent space that derivative only has a meaning along directions

@@ -84,8 +84,8 @@ TEST(NmpcAttitudeController, HorizonReferencesFollowTheTargetRate) {
 TEST(NmpcAttitudeController, TracksAModerateErrorWithThrustsInBounds) {
   NmpcAttitudeController c(firefly());
   RotorVec u;
-  const Vec12 x = fly(&c, packAttitude(so3::exp(Vec3(0.3, -0.2, 0.1)), Vec3::Zero()), target(),
-                      200, &u);
+  const Vec12 x =
+      fly(&c, packAttitude(so3::exp(Vec3(0.3, -0.2, 0.1)), Vec3::Zero()), target(), 200, &u);
   EXPECT_LT(so3::angle(attitudeOf(x)), 1.0 * M_PI / 180.0);
   EXPECT_TRUE(inBounds(u, firefly().fMin(), firefly().fMax()));
 }

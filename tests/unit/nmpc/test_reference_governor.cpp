@@ -61,8 +61,8 @@ TEST(ReferenceGovernor, EngagesAboveAndReleasesBelowWithHysteresis) {
   free.free_heading = true;
   free.R_d = so3::exp(Vec3(0, 0, 2.0));
   EXPECT_FALSE(g.plan(Mat3::Identity(), Vec3::Zero(), free, lo, hi, &out));
-  EXPECT_TRUE(g.plan(so3::exp(Vec3(0, 0, 1.0)) * so3::exp(Vec3(0.7, 0, 0)), Vec3::Zero(), free,
-                     lo, hi, &out));
+  EXPECT_TRUE(g.plan(so3::exp(Vec3(0, 0, 1.0)) * so3::exp(Vec3(0.7, 0, 0)), Vec3::Zero(), free, lo,
+                     hi, &out));
   GovernorSettings off;
   off.enabled = false;
   ReferenceGovernor d = makeGovernor(off);
@@ -163,8 +163,7 @@ TEST(ReferenceGovernor, TiltGoesBeforeHeading) {
   EXPECT_EQ(out.psi, 0.0);
   // Level, but turned: the heading is planned.
   const Mat3 level = so3::exp(Vec3(0, 0, 100 * kDeg));
-  ASSERT_TRUE(
-      g.plan(level, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
+  ASSERT_TRUE(g.plan(level, Vec3::Zero(), hoverTarget(), firefly().fMin(), firefly().fMax(), &out));
   EXPECT_NEAR(out.theta_tilt, 0.0, 1e-9);
   EXPECT_NEAR(out.psi, -100 * kDeg, 1e-9);
   EXPECT_LT(out.omega_ref[kN].z(), 0.0);  // turning back towards heading 0
@@ -176,14 +175,15 @@ TEST(AvailableAngularAcceleration, IsFeasibleTightAndOrderedByAxis) {
   const double roll = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitX());
   const double pitch = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitY());
   const double yaw = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, Vec3::UnitZ());
-  EXPECT_GT(roll, pitch);      // J_xx < J_yy
-  EXPECT_GT(pitch, 5 * yaw);   // drag torque only
+  EXPECT_GT(roll, pitch);     // J_xx < J_yy
+  EXPECT_GT(pitch, 5 * yaw);  // drag torque only
   EXPECT_GT(yaw, 0.0);
   // The least-norm allocation of [T; lambda J a] is inside the bounds with one rotor at a bound.
   const AllocationMatrix A = v.allocation();
   const Eigen::Matrix<double, Eigen::Dynamic, 4> pinv =
       A.transpose() * Eigen::Matrix4d(A * A.transpose()).inverse();
-  for (const Vec3& a : {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3(1, 1, 0).normalized())}) {
+  for (const Vec3& a :
+       {Vec3(Vec3::UnitX()), Vec3(Vec3::UnitY()), Vec3(Vec3(1, 1, 0).normalized())}) {
     const double lam = availableAngularAcceleration(v, v.fMin(), v.fMax(), T, a);
     Vec4 w;
     w << T, lam * (v.inertia() * a);

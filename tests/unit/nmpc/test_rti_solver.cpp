@@ -127,15 +127,13 @@ std::unique_ptr<RtiSolver> converged(const AttitudeOcp& ocp, const std::string& 
   RotorVec u;
   const RtiResult r = s->feedback(x0, &u);
   EXPECT_EQ(r.status == ControlStatus::kOk || r.status == ControlStatus::kRelaxed, true)
-      << toString(r.status) << " after " << r.sqp_iterations << " iterations, step "
-      << r.step_norm;
+      << toString(r.status) << " after " << r.sqp_iterations << " iterations, step " << r.step_norm;
   EXPECT_LT(r.step_norm, 1e-10);
   EXPECT_GT(r.sqp_iterations, 1);
   return s;
 }
 
-class ConvergenceTest
-    : public ::testing::TestWithParam<Case> {};
+class ConvergenceTest : public ::testing::TestWithParam<Case> {};
 
 TEST_P(ConvergenceTest, ReachesAFeasibleStationaryPointWithLowerCost) {
   const auto [kind, qp] = GetParam();
@@ -158,11 +156,11 @@ TEST_P(ConvergenceTest, ReachesAFeasibleStationaryPointWithLowerCost) {
   EXPECT_LT(wrench(1), 0.0);  // roll error +0.5 rad -> negative roll moment
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SpacesAndSolvers, ConvergenceTest,
-    ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean, StateSpaceKind::kTangent),
-                       ::testing::Values("condensing", "riccati")),
-    caseName);
+INSTANTIATE_TEST_SUITE_P(SpacesAndSolvers, ConvergenceTest,
+                         ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean,
+                                                              StateSpaceKind::kTangent),
+                                            ::testing::Values("condensing", "riccati")),
+                         caseName);
 
 TEST(RtiSolver, AllStateSpacesAndQpSolversFindTheSameSolution) {
   // The discretised OCP is the same problem whichever coordinates the QP uses.
@@ -170,13 +168,14 @@ TEST(RtiSolver, AllStateSpacesAndQpSolversFindTheSameSolution) {
   AttitudeOcp e(firefly(), ocpSettings(StateSpaceKind::kEuclidean));
   AttitudeOcp t(firefly(), ocpSettings(StateSpaceKind::kTangent));
   auto ref = converged(e, "condensing", x0);
-  for (auto* other : {converged(e, "riccati", x0).release(), converged(t, "condensing", x0).release(),
-                      converged(t, "riccati", x0).release()}) {
+  for (auto* other :
+       {converged(e, "riccati", x0).release(), converged(t, "condensing", x0).release(),
+        converged(t, "riccati", x0).release()}) {
     std::unique_ptr<RtiSolver> o(other);
     for (int k = 0; k < ref->N(); ++k) {
       EXPECT_LT((o->controls()[k] - ref->controls()[k]).cwiseAbs().maxCoeff(), 1e-6)
-          << ocp::toString(o->ocp().stateSpace().kind()) << " " << o->qpSolver().name()
-          << " node " << k;
+          << ocp::toString(o->ocp().stateSpace().kind()) << " " << o->qpSolver().name() << " node "
+          << k;
     }
     for (int k = 0; k <= ref->N(); ++k) {
       EXPECT_LT((o->states()[k] - ref->states()[k]).cwiseAbs().maxCoeff(), 1e-8);
@@ -209,11 +208,11 @@ TEST_P(ClosedLoopTest, OneIterationPerStepRegulatesA30DegreeError) {
   EXPECT_LT(rateOf(x).norm(), 0.05);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SpacesAndSolvers, ClosedLoopTest,
-    ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean, StateSpaceKind::kTangent),
-                       ::testing::Values("condensing", "riccati")),
-    caseName);
+INSTANTIATE_TEST_SUITE_P(SpacesAndSolvers, ClosedLoopTest,
+                         ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean,
+                                                              StateSpaceKind::kTangent),
+                                            ::testing::Values("condensing", "riccati")),
+                         caseName);
 
 TEST(RtiSolver, ShiftMovesThePlanOneIntervalForward) {
   AttitudeOcp ocp(firefly(), OcpSettings{});
@@ -310,8 +309,7 @@ class FlakyQpSolver final : public qp::OcpQpSolver {
  public:
   explicit FlakyQpSolver(const qp::OcpQpDims& d) : inner_(qp::makeOcpQpSolver("condensing", d)) {}
   void prepare(const qp::OcpQp& qp) override { inner_->prepare(qp); }
-  qp::QpStatus solve(const Eigen::Ref<const Eigen::VectorXd>& x0,
-                     qp::OcpQpSolution* sol) override {
+  qp::QpStatus solve(const Eigen::Ref<const Eigen::VectorXd>& x0, qp::OcpQpSolution* sol) override {
     if (fail_next) {
       fail_next = false;
       // What a broken solver might leave behind: garbage in the solution.
@@ -449,10 +447,10 @@ TEST_P(AllocationTest, PrepareAndFeedbackNeverAllocate) {
   EXPECT_TRUE(so3nmpc::testing::AllocationGuard::active()) << "malloc not counted in this build";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SpacesAndSolvers, AllocationTest,
-    ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean, StateSpaceKind::kTangent),
-                       ::testing::Values("condensing", "riccati")),
-    caseName);
+INSTANTIATE_TEST_SUITE_P(SpacesAndSolvers, AllocationTest,
+                         ::testing::Combine(::testing::Values(StateSpaceKind::kEuclidean,
+                                                              StateSpaceKind::kTangent),
+                                            ::testing::Values("condensing", "riccati")),
+                         caseName);
 
 }  // namespace

@@ -183,11 +183,11 @@ TEST_F(OcpTest, JacobiansAlongTheManifoldAgreeWithTheSO3Toolkit) {
                   .cwiseAbs()
                   .maxCoeff(),
               1e-12);
-    EXPECT_LT((Jt.block(3, 0, 3, 3) -
-               sQw.asDiagonal() * so3::rateErrorJacobian(R, p.R_d, p.omega_d))
-                  .cwiseAbs()
-                  .maxCoeff(),
-              1e-12);
+    EXPECT_LT(
+        (Jt.block(3, 0, 3, 3) - sQw.asDiagonal() * so3::rateErrorJacobian(R, p.R_d, p.omega_d))
+            .cwiseAbs()
+            .maxCoeff(),
+        1e-12);
     const auto g = [&](const Mat3& Rp) {
       StageResidual rr;
       ocp.stageResidual(p, packAttitude(Rp, omega), u, &rr);

@@ -22,7 +22,9 @@ namespace {
 
 constexpr double kH = 1e-6;
 
-Vec12 randomState(std::mt19937& rng) { return packAttitude(randomRotation(rng), randomVec3(rng, 5.0)); }
+Vec12 randomState(std::mt19937& rng) {
+  return packAttitude(randomRotation(rng), randomVec3(rng, 5.0));
+}
 
 TangentVec randomTangent(std::mt19937& rng, int ndx, double scale) {
   TangentVec d(ndx);
@@ -125,9 +127,8 @@ TEST_P(StateSpaceBattery, JacobianDiffMatchesFiniteDifferencesAlongTheManifold) 
   for (int t = 0; t < 30; ++t) {
     const Vec12 x0 = randomState(rng);
     const double max_angle = t < 15 ? 0.3 : 2.8;  // near and far from x0
-    const Vec12 x1 =
-        packAttitude(attitudeOf(x0) * so3::exp(randomRotationVector(rng, 0.0, max_angle)),
-                     randomVec3(rng, 5.0));
+    const Vec12 x1 = packAttitude(
+        attitudeOf(x0) * so3::exp(randomRotationVector(rng, 0.0, max_angle)), randomVec3(rng, 5.0));
     DiffJacobian J0, J1;
     S->jacobianDiff(x0, x1, &J0, &J1);
     ASSERT_EQ(J0.rows(), S->ndx());
