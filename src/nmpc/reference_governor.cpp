@@ -41,6 +41,8 @@ std::string validate(const GovernorSettings& s) {
     e << "sticky_band_rad must be in [0, pi/2), got " << s.sticky_band_rad;
   } else if (!(std::isfinite(s.heading_after_tilt_rad) && s.heading_after_tilt_rad >= 0.0)) {
     e << "heading_after_tilt_rad must be >= 0, got " << s.heading_after_tilt_rad;
+  } else if (!(std::isfinite(s.turning_thrust_fraction) && s.turning_thrust_fraction >= 0.0)) {
+    e << "turning_thrust_fraction must be >= 0, got " << s.turning_thrust_fraction;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
   }
@@ -177,7 +179,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double psi = heading_now ? std::atan2(E_r(1, 0), E_r(0, 0)) : 0.0;
   const double sigma = psi >= 0.0 ? 1.0 : -1.0;
 
-  const double thrust = std::max(0.0, target.thrust_N);
+  // Collective for the authority estimate: what node 0 will ask for.
+  const double turning = settings_.turning_thrust_fraction * 0.5 * (f_min.sum() + f_max.sum());
+  const double T_d = std::max(0.0, target.thrust_N);
+  const Vec3 b3d_W = target.R_d.col(2);
+  const auto governedThrust = [&](const Mat3& R_ref) {
+    return std::min(T_d, std::max(turning, T_d * R_ref.col(2).dot(b3d_W)));
+  };
+  const double thrust = governedThrust(R);
   const double avail_t = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
   const double avail_y = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
@@ -195,6 +204,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     const Mat3 B = so3::exp(sigma * s_y_[kk] * e3);
     out->R_ref[kk] = R * so3::exp(s_t_[kk] * a) * B;
     out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a) + sigma * v_y_[kk] * e3;
+    out->thrust[kk] = governedThrust(out->R_ref[kk]);
   }
   for (int k = 0; k < N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);

@@ -58,6 +58,10 @@ struct GovernorSettings {
   double rate_fraction = 0.7;
   /// Tilt errors within this of pi use the sticky axis [rad].
   double sticky_band_rad = 15.0 * M_PI / 180.0;
+  /// Collective asked for while the thrust points away from b3_d, as a share of the mid-range
+  /// collective sum (f_min + f_max)/2, where differential thrust is largest (the header comment
+  /// explains the rule).
+  double turning_thrust_fraction = 1.0;
   /// The relaxed terminal cone stays this far (in b3^T e3) below the planned terminal attitude.
   double cone_margin = 0.1;
 };
@@ -73,6 +77,8 @@ struct GovernedReference {
   std::array<Vec3, kMaxNodes> omega_ref;  ///< in the reference frame
   /// Angular acceleration of the path over interval k (k < N; 0 at N), for the feed-forward.
   std::array<Vec3, kMaxNodes> alpha_ref;
+  /// Collective thrust to ask for at node k [N] (see the top of this header).
+  std::array<double, kMaxNodes> thrust;
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
 };
