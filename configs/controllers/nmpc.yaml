@@ -43,13 +43,14 @@
 #     enabled                        bool                                 true
 #     engage_angle_deg               deg           (0, 180)               30
 #     release_angle_deg              deg           (0, engage]            10
-#     tilt_acceleration_fraction     -             (0, 1]                 0.6
+#     tilt_acceleration_fraction     -             (0, 1]                 0.8
 #     tilt_deceleration_fraction     -             (0, 1]                 0.4
 #     yaw_acceleration_fraction      -             (0, 1]                 0.6
 #     yaw_deceleration_fraction      -             (0, 1]                 0.4
 #     heading_after_tilt_deg         deg           >= 0                   10
 #     rate_fraction                  -             (0, 1]                 0.7
 #     sticky_band_deg                deg           [0, 90)                15
+#     turning_thrust_fraction        -             >= 0                   1.0
 #     cone_margin                    -             >= 0                   0.1
 #   control_period_s                 s             >= 0 (0 = measured)    0
 # ----------------------------------------------------------------------------------------
@@ -100,7 +101,7 @@ governor:
   enabled: true
   engage_angle_deg: 30.0
   release_angle_deg: 10.0
-  tilt_acceleration_fraction: 0.6
+  tilt_acceleration_fraction: 0.8
   # Braking plans with less: gyroscopic moments and the 25 ms spin-down eat into the margin.
   tilt_deceleration_fraction: 0.4
   yaw_acceleration_fraction: 0.6
@@ -108,6 +109,8 @@ governor:
   heading_after_tilt_deg: 10.0
   rate_fraction: 0.7
   sticky_band_deg: 15.0
+  # Collective while the thrust points away, as a share of sum (f_min + f_max)/2 (mid-range).
+  turning_thrust_fraction: 1.0
   cone_margin: 0.1
 
 # 0: measured from the state estimates' time stamps.

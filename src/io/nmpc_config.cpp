@@ -241,6 +241,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->rate_fraction = rd.number(v, f); });
   ifPresent(n, path, "sticky_band_deg",
             [&](auto& v, auto& f) { s->sticky_band_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "turning_thrust_fraction",
+            [&](auto& v, auto& f) { s->turning_thrust_fraction = rd.number(v, f); });
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });
 }
 

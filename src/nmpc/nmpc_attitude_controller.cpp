@@ -163,8 +163,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
       p.R_d = plan_.R_ref[kk];
       p.omega_d = plan_.omega_ref[kk];
       p.thrust_N = plan_.thrust[kk];
-      feedForwardThrusts(k, p.thrust_N, base * (p.thrust_N / std::max(t.thrust_N, 1e-9)),
-                         &p.u_ss);
+      feedForwardThrusts(k, p.thrust_N, base * (p.thrust_N / std::max(t.thrust_N, 1e-9)), &p.u_ss);
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;

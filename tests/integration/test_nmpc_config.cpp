@@ -62,6 +62,7 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.heading_after_tilt_rad, h.heading_after_tilt_rad));
   EXPECT_TRUE(near(g.rate_fraction, h.rate_fraction));
   EXPECT_TRUE(near(g.sticky_band_rad, h.sticky_band_rad));
+  EXPECT_TRUE(near(g.turning_thrust_fraction, h.turning_thrust_fraction));
   EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
 }

@@ -6,7 +6,8 @@
 //  - The paper's OCP taken literally (no reference governor) stays upside down from exactly
 //    180 deg: the false minimum of the issue, reproduced.
 //  - A sweep of 50 random attitudes (Haar-uniform).
-//  - 180 deg in the full plant of sim/ (rigid body, motors, rotor drag).
+//  - 180 deg in the full plant of sim/ (rigid body, motors, rotor drag), attitude loop alone and
+//    under the LQR position loop (the `nmpc` controller of the CLI) from a 5 m hover.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,6 +15,8 @@
 #include <iostream>
 #include <random>
 
+#include "so3nmpc/control/cascade.hpp"
+#include "so3nmpc/control/position_lqr.hpp"
 #include "so3nmpc/integrator/attitude_integrator.hpp"
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
@@ -43,6 +46,8 @@ struct RunStats {
   int bad_status = 0;                  ///< fallback or invalid-input commands
   bool finite = true;
   double max_rate = 0.0;
+  double first_tilt_s = -1.0;   ///< first time the tilt was below 2 deg
+  double max_tilt_after = 0.0;  ///< largest tilt after that [deg]
 };
 
 /// The attitude-only plant loop; `R0` is the initial attitude. With `stop_when_still`, the run
@@ -98,6 +103,8 @@ RunStats run(NmpcAttitudeController* c, const Mat3& R0, double duration_s,
       st.tilt_settle_s = t;
     }
     st.max_rate = std::max(st.max_rate, rateOf(x).norm());
+    if (st.first_tilt_s < 0.0 && tilt < 2.0) st.first_tilt_s = t;
+    if (st.first_tilt_s >= 0.0) st.max_tilt_after = std::max(st.max_tilt_after, tilt);
     still = (err < 0.2 && rateOf(x).norm() < 0.01) ? still + 1 : 0;
     if (stop_when_still && still >= 200) break;
   }
@@ -152,8 +159,7 @@ TEST(LiteralPaperOcp, StaysUpsideDownFromExactly180DegreesAndFallsIntoTheFalseMi
 TEST(RecoverySweep, FiftyRandomAttitudes) {
   std::mt19937 rng(20150926);
   NmpcAttitudeController c(firefly());
-  int tilt_late = 0, late = 0;
-  double worst_tilt = 0.0, worst = 0.0, worst_violation = 0.0;
+  double worst_tilt = 0.0, worst_after = 0.0, worst = 0.0, worst_violation = 0.0;
   int bad = 0;
   for (int trial = 0; trial < 50; ++trial) {
     c.reset();
@@ -162,23 +168,26 @@ TEST(RecoverySweep, FiftyRandomAttitudes) {
     SCOPED_TRACE("trial " + std::to_string(trial) + ", initial error " +
                  std::to_string(so3::angle(R0) / kDeg) + " deg");
     EXPECT_TRUE(st.finite);
+    // Upright within 1 s from every attitude, and it stays near upright (the heading manoeuvre
+    // that follows may tilt it a little) ...
+    EXPECT_GE(st.first_tilt_s, 0.0);
+    EXPECT_LE(st.first_tilt_s, 1.0);
+    EXPECT_LE(st.max_tilt_after, 3.0);
+    // ... and the whole attitude, whose yaw authority is an order of magnitude smaller (rotor
+    // drag torque only), below 2 deg for good within 3 s.
     EXPECT_GE(st.settle_s, 0.0) << "final error " << st.final_error_deg;
-    EXPECT_GE(st.tilt_settle_s, 0.0);
+    EXPECT_LE(st.settle_s, 3.0);
     bad += st.bad_status;
     worst_violation = std::max(worst_violation, st.max_bound_violation_N);
-    if (st.tilt_settle_s < 0.0 || st.tilt_settle_s > 1.0) ++tilt_late;
-    if (st.settle_s < 0.0 || st.settle_s > 3.0) ++late;
-    worst_tilt = std::max(worst_tilt, st.tilt_settle_s < 0 ? 99.0 : st.tilt_settle_s);
+    worst_tilt = std::max(worst_tilt, st.first_tilt_s < 0 ? 99.0 : st.first_tilt_s);
+    worst_after = std::max(worst_after, st.max_tilt_after);
     worst = std::max(worst, st.settle_s < 0 ? 99.0 : st.settle_s);
   }
-  std::cout << "sweep: worst tilt settling " << worst_tilt << " s, worst attitude settling "
+  std::cout << "sweep: upright (tilt < 2 deg) at worst after " << worst_tilt
+            << " s, largest tilt after that " << worst_after << " deg, attitude settled at worst "
             << worst << " s\n";
   EXPECT_EQ(bad, 0);
   EXPECT_LE(worst_violation, 0.0);
-  // The tilt is recovered within 1 s from every attitude; the heading, whose yaw authority is
-  // an order of magnitude smaller (rotor drag torque only), within 3 s.
-  EXPECT_EQ(tilt_late, 0);
-  EXPECT_EQ(late, 0);
 }
 
 TEST(RecoveryInFullPlant, FromExactly180DegreesWithMotorsAndRotorDrag) {
@@ -213,6 +222,35 @@ TEST(RecoveryInFullPlant, FromExactly180DegreesWithMotorsAndRotorDrag) {
   EXPECT_LE(violation, 0.0);
   ASSERT_GE(settle, 0.0);
   EXPECT_LE(settle, 1.0);
+}
+
+TEST(RecoveryInFullPlant, CascadeRecoversExactFlipsFromFiveMetresWithoutGroundContact) {
+  // What the position loop adds: it sees the vehicle fall and asks for its maximum thrust, which
+  // the governor caps at mid-range while the thrust points away from b3_d.
+  const Vehicle& v = firefly();
+  for (const Vec3& axis : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}) {
+    CascadeController c(std::make_unique<PositionLqrController>(v),
+                        std::make_unique<NmpcAttitudeController>(v), "nmpc");
+    Plant plant(fireflyParams(), PlantSettings{});
+    PlantState init = hoverState(Vec3(0, 0, 5));
+    init.R_WB = so3::exp(axis.normalized() * M_PI);
+    plant.reset(init);
+    FlatReference ref;
+    ref.p_W = Vec3(0, 0, 5);
+    double z_min = 5.0, upright = -1.0;
+    for (int i = 0; i < 4000; ++i) {
+      if (i % kStepsPerControl == 0) plant.setCommand(c.update(plant.measure(), ref).thrust_N);
+      plant.step();
+      z_min = std::min(z_min, plant.state().p_W.z());
+      if (upright < 0.0 && plant.state().R_WB(2, 2) > std::cos(10.0 * kDeg)) upright = plant.time();
+    }
+    std::cout << "cascade flip about [" << axis.transpose() << "]: upright at " << upright
+              << " s, lowest altitude " << z_min << " m\n";
+    EXPECT_GT(z_min, 0.0);
+    EXPECT_GE(upright, 0.0);
+    EXPECT_LT(upright, 1.0);
+    EXPECT_NEAR(plant.state().p_W.z(), 5.0, 0.2);  // back at the reference after 4 s
+  }
 }
 
 }  // namespace

@@ -44,7 +44,7 @@ struct GovernorSettings {
   double release_angle_rad = 10.0 * M_PI / 180.0;
   /// Share of the available angular acceleration the tilt profile plans with; the rest is the
   /// NMPC's margin for feedback, motor lag and the other axes.
-  double tilt_acceleration_fraction = 0.6;
+  double tilt_acceleration_fraction = 0.8;
   /// Share it plans to brake with: smaller, because braking comes after the fast part, when
   /// gyroscopic moments and the rotor lag (tau_down) eat into the margin.
   double tilt_deceleration_fraction = 0.4;

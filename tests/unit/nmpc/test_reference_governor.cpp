@@ -176,18 +176,18 @@ TEST(ReferenceGovernor, AsksForMidRangeThrustWhileTheThrustPointsAway) {
   const double hover = t.thrust_N;
   const double mid = 6 * 0.5 * (firefly().params().f_min_N + firefly().params().f_max_N);
   t.thrust_N = 2.0 * hover;  // a falling vehicle's position loop asks for a lot
-  ASSERT_TRUE(
-      g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(), &out));
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
   EXPECT_NEAR(out.thrust[0], mid, 1e-9);
   EXPECT_LT(mid, 2.0 * hover);
   // Nearly upright: the position loop's thrust.
-  ASSERT_TRUE(g.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(),
-                     &out));
+  ASSERT_TRUE(
+      g.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(), &out));
   EXPECT_NEAR(out.thrust[0], 2.0 * hover * std::cos(0.3), 1e-9);
   // Never more than asked for.
   t.thrust_N = 0.5 * hover;
-  ASSERT_TRUE(
-      g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(), &out));
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
   EXPECT_NEAR(out.thrust[kN], 0.5 * hover, 1e-9);
 }
 
