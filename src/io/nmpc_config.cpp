@@ -217,11 +217,11 @@ void readRti(const Reader& rd, const YAML::Node& n, nmpc::RtiSettings* s) {
 
 void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings* s) {
   const std::string path = "governor";
-  rd.checkMap(
-      n, path,
-      {"enabled", "engage_angle_deg", "release_angle_deg", "tilt_acceleration_fraction",
-       "tilt_deceleration_fraction", "yaw_acceleration_fraction", "yaw_deceleration_fraction",
-       "heading_after_tilt_deg", "rate_fraction", "sticky_band_deg", "cone_margin"});
+  rd.checkMap(n, path,
+              {"enabled", "engage_angle_deg", "release_angle_deg", "tilt_acceleration_fraction",
+               "tilt_deceleration_fraction", "yaw_acceleration_fraction",
+               "yaw_deceleration_fraction", "heading_after_tilt_deg", "rate_fraction",
+               "sticky_band_deg", "turning_thrust_fraction", "cone_margin"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });

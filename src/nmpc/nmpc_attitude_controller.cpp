@@ -126,8 +126,12 @@ void NmpcAttitudeController::feedForwardThrusts(int k, double thrust_N, const Ro
   for (int i = 0; i < u_ss->size(); ++i) (*u_ss)(i) = std::clamp((*u_ss)(i), f_min_(i), f_max_(i));
 }
 
-void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, const Mat3& R,
-                                           const Vec3& omega) {
+void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
+                                           const Mat3& R_anchor, const Vec3& omega) {
+  // The anchor comes from the iterate, whose attitude the Euclidean embedding keeps on SO(3)
+  // only to second order in the steps: project it, or references built from it would miss the
+  // rotation check of setNodeParams.
+  const Mat3 R = so3::project(R_anchor);
   const int n = vehicle_->rotorCount();
   bool any_failed = false;
   for (int i = 0; i < n; ++i) any_failed = any_failed || failed_[static_cast<std::size_t>(i)];
@@ -179,7 +183,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau, 
       p.cone_cos_min =
           std::clamp(std::min(cone, p.R_d(2, 2) - settings_.governor.cone_margin), -1.0, 1.0);
     }
-    solver_.setNodeParams(k, p);
+    if (!solver_.setNodeParams(k, p)) info_.references_rejected = true;
   }
 }
 
@@ -196,8 +200,10 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
     have_last_t_ = true;
   }
   info_.target_rejected = false;
+  info_.references_rejected = false;
   if (usableTarget(target)) {
     last_target_ = target;
+    last_target_.R_d = so3::project(target.R_d);  // usable means within 1e-6; make it exact
     have_target_ = true;
   } else {
     info_.target_rejected = true;
@@ -229,7 +235,8 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
 
   RotorCommand cmd;
   cmd.thrust_N = u_;
-  cmd.status = info_.target_rejected ? ControlStatus::kInvalidInput : info_.rti.status;
+  cmd.status = info_.target_rejected || info_.references_rejected ? ControlStatus::kInvalidInput
+                                                                  : info_.rti.status;
   cmd.qp_iterations = info_.rti.qp_iterations;
   cmd.objective = info_.rti.objective;
   cmd.max_slack = info_.rti.max_slack;

@@ -46,6 +46,9 @@ struct NmpcStepInfo {
   double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
   bool governor_engaged = false;
   bool target_rejected = false;  ///< the target was unusable; the last good one was used
+  /// Some node parameters built for the next step were not usable (never expected: then the
+  /// previous ones stay); reported as kInvalidInput.
+  bool references_rejected = false;
 };
 
 class NmpcAttitudeController final : public AttitudeController {

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/model/attitude_dynamics.hpp"
@@ -110,11 +111,24 @@ TEST(NmpcAttitudeController, RotorFailureZeroesTheRotorSharesThrustOverFourAndFr
     }
   }
   EXPECT_TRUE(p.free_heading);
-  // The very next command already respects the failure; the vehicle stays level.
+  // The very next command already respects the failure; the vehicle stays level, also with a
+  // noisy estimate (the references are built from the iterate, which must not leak its
+  // off-SO(3) drift into them).
   RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   EXPECT_EQ(cmd.thrust_N(failed), 0.0);
+  std::mt19937 rng(4);
+  std::normal_distribution<double> noise(0.0, 0.01);
+  const AttitudeTarget turn = target(so3::exp(Vec3(0.0, 0.0, 1.0)));
+  for (int i = 0; i < 200; ++i) {
+    const Mat3 R_meas = attitudeOf(x) * so3::exp(Vec3(noise(rng), noise(rng), noise(rng)));
+    const Vec3 w_meas = rateOf(x) + Vec3(noise(rng), noise(rng), noise(rng));
+    cmd = c.update(estimate(R_meas, w_meas), turn);
+    ASSERT_EQ(cmd.thrust_N(failed), 0.0) << "step " << i;
+    ASSERT_FALSE(c.lastStep().references_rejected) << "step " << i;
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+  }
   RotorVec u;
-  x = fly(&c, x, target(so3::exp(Vec3(0.0, 0.0, 1.0))), 200, &u);
+  x = fly(&c, x, turn, 100, &u);
   EXPECT_EQ(u(failed), 0.0);
   EXPECT_GT(attitudeOf(x)(2, 2), std::cos(2.0 * M_PI / 180.0));
   // Out-of-range rotor ids are ignored; reset() forgets the failure.
@@ -194,6 +208,7 @@ TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
   c.notifyRotorFailure(1);
   for (int i = 0; i < 10; ++i) cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   const std::size_t n = guard.count();
+  EXPECT_FALSE(c.lastStep().references_rejected);
   EXPECT_EQ(n, 0u);
   EXPECT_TRUE(so3nmpc::testing::AllocationGuard::active());
 }
