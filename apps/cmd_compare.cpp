@@ -1,5 +1,6 @@
 // so3nmpc compare SCENARIO: the scenario under each controller, metrics side by side; writes
 // DIR/compare.json, DIR/compare.csv and each controller's own files in DIR/CONTROLLER/.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "cli_common.hpp"
+#include "controller_config_options.hpp"
 #include "commands.hpp"
 #include "progress_bar.hpp"
 #include "so3nmpc/io/compare_writer.hpp"
@@ -30,6 +32,7 @@ struct CompareArgs {
   bool noise = false;
   double delay_ms = 0.0;
   int sweep_count = AttitudeSweepSettings{}.random_cases;
+  ControllerConfigPaths configs;
 };
 
 bool makeDir(const std::string& dir) {
@@ -44,6 +47,7 @@ bool makeDir(const std::string& dir) {
 
 int compareCommand(const CompareArgs& a) {
   CompareSettings s;
+  s.config = loadControllerConfig(a.configs);
   s.controllers = a.controllers;
   s.options.duration_s = a.duration_s;
   s.options.seed = a.seed;
@@ -84,10 +88,9 @@ int compareCommand(const CompareArgs& a) {
   writeCompareJson(r, out + "/compare.json");
   writeCompareCsv(r, out + "/compare.csv");
 
-  std::printf("%s%s%s\n", r.scenario.c_str(), r.options.noise ? " (noise)" : "",
-              r.options.delay_s > 0.0
-                  ? (" (delay " + std::to_string(static_cast<int>(a.delay_ms + 0.5)) + " ms)").c_str()
-                  : "");
+  const std::string delay =
+      r.options.delay_s > 0.0 ? " (delay " + std::to_string(std::lround(a.delay_ms)) + " ms)" : "";
+  std::printf("%s%s%s\n", r.scenario.c_str(), r.options.noise ? " (noise)" : "", delay.c_str());
   std::printf("%s", formatCompareTable(r).c_str());
   std::printf("-> %s/compare.json, %s/compare.csv\n", out.c_str(), out.c_str());
   return kExitOk;
@@ -105,6 +108,7 @@ Command addCompareCommand(CLI::App& parent) {
   app->add_option("--controllers", args->controllers, "Comma-separated controller names")
       ->delimiter(',')
       ->capture_default_str();
+  addControllerConfigOptions(app, &args->configs);
   app->add_option("--vehicle", args->vehicle,
                   "Vehicle YAML file (default: the paper's AscTec Firefly)");
   app->add_option("--out", args->out, "Output directory (default: out/compare_SCENARIO)");

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cli_common.hpp"
+#include "controller_config_options.hpp"
 #include "cmd_sweep.hpp"
 #include "commands.hpp"
 #include "so3nmpc/io/log_writer.hpp"
@@ -30,6 +31,7 @@ struct RunArgs {
   std::optional<double> duration_s;
   bool noise = false;
   double delay_ms = 0.0;
+  ControllerConfigPaths configs;
 };
 
 /// A number check with a message in the option's units (CLI11's own range check prints the
@@ -70,11 +72,13 @@ int runCommand(const RunArgs& a) {
   options.seed = a.seed;
   options.noise = a.noise;
   options.delay_s = a.delay_ms * 1e-3;
-  if (a.scenario == kAttitudeSweepName) return runSweep({a.controller, a.vehicle, a.out, options, {}});
+  // The sweep is a batch of runs with its own files (cmd_sweep.cpp).
+  if (a.scenario == kAttitudeSweepName)
+    return runSweep({a.controller, a.vehicle, a.out, options, {}, a.configs});
   // Names first: a typo should not wait for a file to load.
   const Scenario scenario = makeScenario(a.scenario, options);
   const Vehicle vehicle(loadVehicleOrDefault(a.vehicle));
-  const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle);
+  const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle, loadControllerConfig(a.configs));
 
   const std::string out = a.out.empty() ? "out/" + a.scenario + "_" + a.controller : a.out;
   std::error_code ec;
@@ -123,6 +127,7 @@ Command addRunCommand(CLI::App& parent) {
   app->add_option("scenario", args->scenario, "Scenario name (see `so3nmpc list`)")->required();
   app->add_option("--controller", args->controller, "Controller name (see `so3nmpc list`)")
       ->capture_default_str();
+  addControllerConfigOptions(app, &args->configs);
   app->add_option("--vehicle", args->vehicle,
                   "Vehicle YAML file (default: the paper's AscTec Firefly)");
   app->add_option("--out", args->out, "Output directory (default: out/SCENARIO_CONTROLLER)");

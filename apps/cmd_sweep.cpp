@@ -1,10 +1,12 @@
 // so3nmpc sweep: the attitude sweep with its own options (case count, rate fraction, window).
 #include "cmd_sweep.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <algorithm>
+#include <stdexcept>
+#include <string>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -20,7 +22,7 @@ int runSweep(const SweepArgs& a) {
   const std::string err = validate(a.settings);
   if (!err.empty()) throw std::invalid_argument("attitude_sweep: " + err);
   const Vehicle vehicle(loadVehicleOrDefault(a.vehicle));
-  const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle);
+  const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle, loadControllerConfig(a.configs));
   const std::string out =
       a.out.empty() ? std::string("out/") + kAttitudeSweepName + "_" + a.controller : a.out;
   std::error_code ec;
@@ -32,12 +34,12 @@ int runSweep(const SweepArgs& a) {
   }
 
   ProgressBar bar(std::string(kAttitudeSweepName) + "/" + a.controller);
-  const SweepResult r =
-      runAttitudeSweep(a.settings, a.options, vehicle, *controller, [&](int done, int total, int failed) {
-        bar.update(static_cast<double>(done) / total, std::to_string(done) + "/" +
-                                                          std::to_string(total) + " cases, " +
-                                                          std::to_string(failed) + " failed");
-      });
+  const SweepProgress progress = [&](int done, int total, int failed) {
+    bar.update(static_cast<double>(done) / total, std::to_string(done) + "/" +
+                                                      std::to_string(total) + " cases, " +
+                                                      std::to_string(failed) + " failed");
+  };
+  const SweepResult r = runAttitudeSweep(a.settings, a.options, vehicle, *controller, progress);
   bar.finish();
 
   writeSweepMetricsJson(r, a.options, out + "/metrics.json");
@@ -47,7 +49,8 @@ int runSweep(const SweepArgs& a) {
     writeMetricsJson(*r.worst_run, a.options, out + "/worst_case_metrics.json");
   }
   double worst_loss = 0.0;
-  for (const SweepCaseResult& c : r.cases) worst_loss = std::max(worst_loss, c.metrics.altitude_loss_m);
+  for (const SweepCaseResult& c : r.cases)
+    worst_loss = std::max(worst_loss, c.metrics.altitude_loss_m);
   std::printf(
       "%s/%s: %d/%zu cases back to level hover (success_rate %.4f), worst altitude loss %.3f m, "
       "solve median %.1f us (p99 %.1f, max %.1f), %.1f s wall -> %s\n",
@@ -89,6 +92,7 @@ Command addSweepCommand(CLI::App& parent) {
                   "Simulated time after the attitude is set [s]")
       ->check(CLI::Range(0.001, 3600.0))
       ->capture_default_str();
+  addControllerConfigOptions(app, &args->configs);
   app->add_option("--vehicle", args->vehicle,
                   "Vehicle YAML file (default: the paper's AscTec Firefly)");
   app->add_option("--out", args->out, "Output directory (default: out/attitude_sweep_CONTROLLER)");

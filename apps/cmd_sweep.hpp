@@ -3,6 +3,7 @@
 // both end up in runSweep.
 #include <string>
 
+#include "controller_config_options.hpp"
 #include "so3nmpc/scenario/scenario.hpp"
 #include "so3nmpc/scenario/sweep.hpp"
 
@@ -14,6 +15,7 @@ struct SweepArgs {
   std::string out;      ///< empty: out/attitude_sweep_CONTROLLER
   ScenarioOptions options;
   AttitudeSweepSettings settings;
+  ControllerConfigPaths configs;
 };
 
 /// Flies the sweep with a progress bar on stderr; writes OUT/metrics.json, OUT/sweep.csv and

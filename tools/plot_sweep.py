@@ -42,8 +42,11 @@ def main():
 
     fig, axes = plt.subplots(1, 3, figsize=(13.0, 4.2))
     sc = axes[0].scatter(tilt[ok], rec[ok], c=rate[ok], s=8, cmap="viridis")
-    axes[0].scatter(tilt[~ok], np.nan_to_num(rec[~ok], nan=0.0), marker="x", c="r", s=30,
-                    label=f"failed ({int((~ok).sum())})")
+    # Failed cases have no (meaningful) recovery time: show them in a row above the rest.
+    finite_rec = rec[np.isfinite(rec)]
+    top = 1.1 * (finite_rec.max() if finite_rec.size else 1.0)
+    axes[0].scatter(tilt[~ok], np.full(int((~ok).sum()), top), marker="x", c="r", s=30,
+                    label=f"failed ({int((~ok).sum())}), drawn at the top")
     axes[0].set_xlabel("initial tilt [deg]")
     axes[0].set_ylabel("recovery time [s]")
     axes[0].grid(True, alpha=0.3)

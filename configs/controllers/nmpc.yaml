@@ -43,14 +43,18 @@
 #     enabled                        bool                                 true
 #     engage_angle_deg               deg           (0, 180)               30
 #     release_angle_deg              deg           (0, engage]            10
-#     tilt_acceleration_fraction     -             (0, 1]                 0.8
-#     tilt_deceleration_fraction     -             (0, 1]                 0.4
-#     yaw_acceleration_fraction      -             (0, 1]                 0.6
-#     yaw_deceleration_fraction      -             (0, 1]                 0.4
+#     release_rate_rad_s             rad/s         > 0                    1.5
+#     braking_lead_s                 s             >= 0                   0.03
+#     tilt_acceleration_fraction     -             (0, 2]                 1.1
+#     tilt_deceleration_fraction     -             (0, 2]                 0.8
+#     yaw_acceleration_fraction      -             (0, 2]                 0.6
+#     yaw_deceleration_fraction      -             (0, 2]                 0.4
 #     heading_after_tilt_deg         deg           >= 0                   10
-#     rate_fraction                  -             (0, 1]                 0.7
+#     rate_fraction                  -             (0, 1]                 0.9
 #     sticky_band_deg                deg           [0, 90)                15
 #     turning_thrust_fraction        -             >= 0                   1.0
+#     inverted_thrust_fraction       -             >= 0                   1.0
+#     yaw_free_while_tilting         bool                                 false
 #     cone_margin                    -             >= 0                   0.1
 #   control_period_s                 s             >= 0 (0 = measured)    0
 # ----------------------------------------------------------------------------------------
@@ -101,16 +105,30 @@ governor:
   enabled: true
   engage_angle_deg: 30.0
   release_angle_deg: 10.0
-  tilt_acceleration_fraction: 0.8
+  # ... and only once the turn is braked: released at speed, the 50 ms horizon sees the
+  # overshoot too late.
+  release_rate_rad_s: 1.5
+  # Above 1: the yaw-neutral least-norm estimate of the authority is short of what the rotors
+  # give (2 l f_max against 1.5 l f_max for the hexacopter's roll). 1.1 / 0.8: flip_recovery
+  # loses 2.69 m; 1.2 / 0.8 2.56 m but 4 of 50 attitude-only recoveries then overshoot.
+  tilt_acceleration_fraction: 1.1
   # Braking plans with less: gyroscopic moments and the 25 ms spin-down eat into the margin.
-  tilt_deceleration_fraction: 0.4
+  tilt_deceleration_fraction: 0.8
+  # Braking starts as if this much later: spin-down lag (25 ms) plus a control step.
+  braking_lead_s: 0.03
   yaw_acceleration_fraction: 0.6
   yaw_deceleration_fraction: 0.4
   heading_after_tilt_deg: 10.0
-  rate_fraction: 0.7
+  rate_fraction: 0.9
   sticky_band_deg: 15.0
   # Collective while the thrust points away, as a share of sum (f_min + f_max)/2 (mid-range).
   turning_thrust_fraction: 1.0
+  # The same while the thrust points more than 90 deg away (measured: less loses more altitude,
+  # the turn gets slower than the push down it saves).
+  inverted_thrust_fraction: 1.0
+  # No yaw-rate weight while the tilt is being done: 0.35 m less altitude lost in the flip, but
+  # diagonal recoveries lose the heading (see the governor's header).
+  yaw_free_while_tilting: false
   cone_margin: 0.1
 
 # 0: measured from the state estimates' time stamps.

@@ -15,11 +15,13 @@
 #                              (cost: int q_int xi^2 + q_pos e_p^2 + q_vel e_v^2 + r u^2 dt,
 #                               u = a_cmd - a_ref [m/s^2], xi = int e_p dt [m s])
 #   max_tilt_deg               deg               (0, 90)            45
-#   thrust_margin              -                 [0, 0.9]           0.2
+#   thrust_margin              -                 [0, 0.9]           0.05
 #   min_thrust_fraction        -                 [0, 1)             0.25
 #   max_integral_accel_m_s2    m/s^2             >= 0               2.0
 #   integral_band_m            m                 > 0 (.inf: always) 0.5
 #   max_dt_s                   s                 > 0                0.05
+#   max_position_error_m       m                 > 0 (.inf: none)   1.0
+#   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  8
 # ----------------------------------------------------------------------------------------
 
 # Gains K = [K_int, K_pos, K_vel] from the continuous Riccati equation of each axis
@@ -49,9 +51,10 @@ z:
 # and the square under 6 deg, so this only binds in recoveries, where levelling first is right.
 max_tilt_deg: 45.0
 # Fraction of n f_max (all usable rotors) kept for attitude control: |T_d| <= (1 - margin) n f_max.
-# Firefly: 6 x 6.13 x 0.8 = 29.4 N (1.95 g); after a rotor failure 4 x 6.13 x 0.8 = 19.6 N
-# (1.3 g). 20 % leaves every rotor about 1.2 N of differential thrust at full collective.
-thrust_margin: 0.2
+# Firefly: 6 x 6.13 x 0.95 = 34.9 N (2.3 g); after a rotor failure 4 x 6.13 x 0.95 = 23.3 N
+# (1.5 g). Small, because stopping the fall after a flip needs the thrust (2.74 m lost at 0.05
+# against 3.1 m at 0.2) and the NMPC trades collective for moments itself (Q_T against Q_R).
+thrust_margin: 0.05
 # Lowest vertical thrust, as a fraction of the weight: keeps the thrust axis defined and the
 # rotors spinning when the reference falls faster than ~0.75 g.
 min_thrust_fraction: 0.25
@@ -62,3 +65,11 @@ max_integral_accel_m_s2: 2.0
 integral_band_m: 0.5
 # Steps longer than this (restarts, gaps) are not integrated.
 max_dt_s: 0.05
+# Far from the reference (a flip recovery, a knock, a far waypoint) the loop flies back instead
+# of leaping: the position error it sees is clipped to 1 m, so it returns at K_pos/K_vel x 1 m =
+# 1.6 m/s (xy) and 1.7 m/s (z) rather than building a speed it cannot brake (a climb can only be
+# braked at 0.75 g), and the horizontal feedback may tilt the thrust by at most 8 deg (on top of
+# the reference's own acceleration, which is fed forward unbounded): after a flip the vehicle
+# flies back level, inside the 10 deg that counts as recovered.
+max_position_error_m: 1.0
+max_feedback_tilt_deg: 8.0

@@ -52,6 +52,10 @@ std::string validate(const PositionLqrSettings& s) {
     o << "integral_band_m must be positive, got " << s.integral_band_m;
   else if (!(std::isfinite(s.max_dt_s) && s.max_dt_s > 0.0))
     o << "max_dt_s must be positive, got " << s.max_dt_s;
+  else if (!(s.max_position_error_m > 0.0))
+    o << "max_position_error_m must be positive, got " << s.max_position_error_m;
+  else if (!(std::isfinite(s.max_feedback_tilt_rad) && s.max_feedback_tilt_rad > 0.0))
+    o << "max_feedback_tilt_rad must be positive, got " << s.max_feedback_tilt_rad;
   return o.str();
 }
 
@@ -179,9 +183,22 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
     if (!frozen) integral_(k) += e_p(k) * dt;
     integral_(k) = std::clamp(integral_(k), -integral_limit_(k), integral_limit_(k));
   }
-  const Vec3 a_fb = -(K_.col(0).cwiseProduct(integral_) + K_.col(1).cwiseProduct(e_p) +
-                      K_.col(2).cwiseProduct(e_v));
-  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_fb + kGravity * Vec3::UnitZ());
+  // Far from the reference: fly back at a bounded speed and a bounded tilt (see the settings).
+  Vec3 e_p_fb = e_p;
+  const double e_xy = e_p.head<2>().norm();
+  if (e_xy > s_.max_position_error_m) e_p_fb.head<2>() *= s_.max_position_error_m / e_xy;
+  e_p_fb.z() = std::clamp(e_p.z(), -s_.max_position_error_m, s_.max_position_error_m);
+  // The bound is on the proportional-derivative part only: the integral (itself clamped) stays
+  // free to hold off a steady disturbance, such as wind, larger than the bound.
+  const Vec3 a_int = -K_.col(0).cwiseProduct(integral_);
+  Vec3 a_pd = -(K_.col(1).cwiseProduct(e_p_fb) + K_.col(2).cwiseProduct(e_v));
+  if (s_.max_feedback_tilt_rad < 0.5 * M_PI) {
+    const double a_xy = a_pd.head<2>().norm();
+    const double vertical = std::max(0.0, ref.a_W.z() + a_int.z() + a_pd.z() + kGravity);
+    const double a_xy_max = std::tan(s_.max_feedback_tilt_rad) * vertical;
+    if (a_xy > a_xy_max) a_pd.head<2>() *= a_xy_max / a_xy;
+  }
+  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_int + a_pd + kGravity * Vec3::UnitZ());
   const Vec3 T_d = envelope_.saturate(T_raw, &sat_vertical_, &sat_horizontal_);
   a_cmd_ = T_d / mass_kg_ - kGravity * Vec3::UnitZ();
 

@@ -2,126 +2,16 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <algorithm>
-#include <cmath>
-#include <fstream>
-#include <set>
-#include <sstream>
-#include <vector>
+#include <string>
+
+#include "yaml_reader.hpp"
 
 namespace so3nmpc {
 namespace {
 
-constexpr double kDeg = M_PI / 180.0;
-
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-
-std::string show(const YAML::Node& n) {
-  if (!n.IsDefined() || n.IsNull()) return "an empty value";
-  if (n.IsScalar()) return (n.Tag() == "!" ? "the string '" : "'") + n.Scalar() + "'";
-  YAML::Emitter e;
-  e.SetSeqFormat(YAML::Flow);
-  e.SetMapFormat(YAML::Flow);
-  e << n;
-  std::string s = e.c_str();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return (n.IsSequence() ? "the list " : "the map ") + s;
-}
-
-/// Typed access to one document; every failure is a ConfigError with field, value and line.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field,
-                         const std::string& problem) const {
-    int line = 0;
-    if (at.IsDefined()) {
-      const YAML::Mark m = at.Mark();
-      if (!m.is_null()) line = m.line + 1;
-    }
-    throw ConfigError(source_, field, problem, line);
-  }
-
-  /// `n` must be a map whose keys are all in `allowed`, each at most once.
-  void checkMap(const YAML::Node& n, const std::string& field,
-                const std::vector<std::string>& allowed) const {
-    if (!n.IsMap()) fail(n, field, "expected a map of keys, got " + show(n));
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
-        std::string list;
-        for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, join(field, key), "unknown key; allowed keys are: " + list);
-      }
-      if (!seen.insert(key).second) fail(kv.first, join(field, key), "duplicate key");
-    }
-  }
-
-  double number(const YAML::Node& n, const std::string& field) const {
-    double v = 0.0;
-    if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<double>::decode(n, v)) {
-      fail(n, field, "expected a number, got " + show(n));
-    }
-    if (!std::isfinite(v)) fail(n, field, "must be a finite number, got " + show(n));
-    return v;
-  }
-
-  int integer(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (v != std::floor(v) || std::abs(v) > 1e9) {
-      fail(n, field, "expected a whole number, got " + show(n));
-    }
-    return static_cast<int>(v);
-  }
-
-  bool boolean(const YAML::Node& n, const std::string& field) const {
-    if (n.IsScalar() && n.Tag() != "!" && (n.Scalar() == "true" || n.Scalar() == "false")) {
-      return n.Scalar() == "true";
-    }
-    fail(n, field, "expected true or false, got " + show(n));
-  }
-
-  /// One of `names` (a plain scalar); returns its index.
-  int choice(const YAML::Node& n, const std::string& field,
-             const std::vector<std::string>& names) const {
-    if (n.IsScalar()) {
-      for (std::size_t i = 0; i < names.size(); ++i) {
-        if (n.Scalar() == names[i]) return static_cast<int>(i);
-      }
-    }
-    std::string list;
-    for (const std::string& a : names) list += (list.empty() ? "" : " or ") + a;
-    fail(n, field, "expected " + list + ", got " + show(n));
-  }
-
-  Vec3 vec3(const YAML::Node& n, const std::string& field) const {
-    if (!n.IsSequence() || n.size() != 3) {
-      fail(n, field, "expected a list of three numbers [x, y, z], got " + show(n));
-    }
-    Vec3 v;
-    for (std::size_t i = 0; i < 3; ++i) {
-      v(static_cast<int>(i)) = number(n[i], field + "[" + std::to_string(i) + "]");
-    }
-    return v;
-  }
-
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-};
-
-/// Calls f(node, field) for map[key] when present.
-template <class F>
-void ifPresent(const YAML::Node& map, const std::string& path, const char* key, F&& f) {
-  const YAML::Node n = map[key];
-  const std::string field = join(path, key);
-  if (n.IsDefined()) f(n, field);
-}
+using detail::ifPresent;
+using detail::kDeg;
+using detail::Reader;
 
 void readPenalty(const Reader& rd, const YAML::Node& n, const std::string& path,
                  ocp::SoftPenalty* p) {
@@ -218,15 +108,21 @@ void readRti(const Reader& rd, const YAML::Node& n, nmpc::RtiSettings* s) {
 void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings* s) {
   const std::string path = "governor";
   rd.checkMap(n, path,
-              {"enabled", "engage_angle_deg", "release_angle_deg", "tilt_acceleration_fraction",
+              {"enabled", "engage_angle_deg", "release_angle_deg", "release_rate_rad_s",
+               "tilt_acceleration_fraction", "braking_lead_s",
                "tilt_deceleration_fraction", "yaw_acceleration_fraction",
                "yaw_deceleration_fraction", "heading_after_tilt_deg", "rate_fraction",
-               "sticky_band_deg", "turning_thrust_fraction", "cone_margin"});
+               "sticky_band_deg", "turning_thrust_fraction", "inverted_thrust_fraction",
+               "cone_margin", "yaw_free_while_tilting"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "release_angle_deg",
             [&](auto& v, auto& f) { s->release_angle_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "release_rate_rad_s",
+            [&](auto& v, auto& f) { s->release_rate_rad_s = rd.number(v, f); });
+  ifPresent(n, path, "braking_lead_s",
+            [&](auto& v, auto& f) { s->braking_lead_s = rd.number(v, f); });
   ifPresent(n, path, "tilt_acceleration_fraction",
             [&](auto& v, auto& f) { s->tilt_acceleration_fraction = rd.number(v, f); });
   ifPresent(n, path, "tilt_deceleration_fraction",
@@ -243,19 +139,11 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->sticky_band_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "turning_thrust_fraction",
             [&](auto& v, auto& f) { s->turning_thrust_fraction = rd.number(v, f); });
+  ifPresent(n, path, "inverted_thrust_fraction",
+            [&](auto& v, auto& f) { s->inverted_thrust_fraction = rd.number(v, f); });
+  ifPresent(n, path, "yaw_free_while_tilting",
+            [&](auto& v, auto& f) { s->yaw_free_while_tilting = rd.boolean(v, f); });
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });
-}
-
-/// The node at a dotted path (for the line of a validation error); undefined if absent.
-YAML::Node find(YAML::Node n, const std::string& path) {
-  std::stringstream ss(path);
-  std::string key;
-  while (std::getline(ss, key, '.')) {
-    if (!n.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    n = n[key];
-    if (!n.IsDefined()) return n;
-  }
-  return n;
 }
 
 }  // namespace
@@ -263,13 +151,7 @@ YAML::Node find(YAML::Node n, const std::string& path) {
 nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                                              const std::string& source_name) {
   const Reader rd(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(source_name, "", "not valid YAML: " + e.msg,
-                      e.mark.is_null() ? 0 : e.mark.line + 1);
-  }
+  const YAML::Node root = detail::loadYaml(yaml_text, source_name);
   nmpc::NmpcControllerSettings s;
   if (root.IsNull()) return s;  // an empty document: all defaults
   rd.checkMap(root, "", {"ocp", "rti", "governor", "control_period_s"});
@@ -280,32 +162,20 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
             [&](auto& v, auto& f) { s.control_period_s = rd.number(v, f); });
   const std::string err = nmpc::validate(s);
   if (!err.empty()) {
-    // validate() starts its message with the field path ("ocp.weights.R_U must be ...").
-    const std::string first = err.substr(0, err.find(' '));
-    const std::string problem = err.substr(first.size() + 1);
-    std::string yaml_field = first.back() == ':' ? first.substr(0, first.size() - 1) : first;
-    for (const char* deg : {"omega_max_rad_s", "cone_angle_rad", "engage_angle_rad",
-                            "release_angle_rad", "heading_after_tilt_rad", "sticky_band_rad"}) {
-      // The file gives these in degrees; the message's value is in radians.
-      const std::string key(deg);
-      const std::size_t at = yaml_field.find(key);
-      if (at != std::string::npos) {
-        yaml_field.replace(at, key.size(),
-                           key == "omega_max_rad_s" ? std::string("omega_max_deg_s")
-                                                    : key.substr(0, key.size() - 4) + "_deg");
-      }
-    }
-    rd.fail(find(root, yaml_field), yaml_field, problem + " (value in SI units)");
+    // The file gives these in degrees; validate() names the SI field.
+    detail::failValidation(rd, root, err,
+                           {{"omega_max_rad_s", "omega_max_deg_s"},
+                            {"cone_angle_rad", "cone_angle_deg"},
+                            {"engage_angle_rad", "engage_angle_deg"},
+                            {"release_angle_rad", "release_angle_deg"},
+                            {"heading_after_tilt_rad", "heading_after_tilt_deg"},
+                            {"sticky_band_rad", "sticky_band_deg"}});
   }
   return s;
 }
 
 nmpc::NmpcControllerSettings loadNmpcConfig(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path, "", "cannot open the file");
-  std::stringstream buf;
-  buf << in.rdbuf();
-  return parseNmpcConfig(buf.str(), path);
+  return parseNmpcConfig(detail::readConfigFile(path), path);
 }
 
 }  // namespace so3nmpc

@@ -61,7 +61,8 @@ std::string sweepMetricsToJson(const SweepResult& r, const ScenarioOptions& opti
   nlohmann::ordered_json failures = nlohmann::ordered_json::array();
   for (const SweepCaseResult& c : r.cases) {
     if (c.success) continue;
-    failures.push_back({{"index", c.initial.index}, {"kind", c.initial.kind}, {"reason", c.failure}});
+    failures.push_back(
+        {{"index", c.initial.index}, {"kind", c.initial.kind}, {"reason", c.failure}});
   }
   j["failures"] = failures;
   return j.dump(2) + "\n";

@@ -77,7 +77,8 @@ NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
       measure_period_(s.control_period_s <= 0.0),
       f_min_(vehicle.fMin()),
       f_max_(vehicle.fMax()),
-      u_(RotorVec::Zero(vehicle.rotorCount())) {
+      u_(RotorVec::Zero(vehicle.rotorCount())),
+      allocator_(vehicle) {
   last_target_.thrust_N = vehicle.mass() * kGravity;
   roll_axis_ = vehicle.inertia()(0, 0) <= vehicle.inertia()(1, 1) ? 0 : 1;
   updateBounds();
@@ -96,33 +97,23 @@ void NmpcAttitudeController::updateBounds() {
   const int n = vehicle_->rotorCount();
   f_min_ = vehicle_->fMin();
   f_max_ = vehicle_->fMax();
-  AllocationMatrix A = vehicle_->allocation();
+  allocator_.resetBounds();
   for (int i = 0; i < n; ++i) {
     if (failed_[static_cast<std::size_t>(i)]) {
       f_min_(i) = f_max_(i) = 0.0;
-      A.col(i).setZero();
-      A.col(vehicle_->oppositeRotor(i)).setZero();
+      allocator_.setRotorBounds(i, 0.0, 0.0);
+      allocator_.setRotorBounds(vehicle_->oppositeRotor(i), 0.0, 0.0);
     }
-  }
-  const Eigen::Matrix4d AAt = A * A.transpose();
-  Eigen::FullPivLU<Eigen::Matrix4d> lu(AAt);
-  if (lu.isInvertible()) {
-    alloc_pinv_ = A.transpose() * lu.inverse();
-  } else {
-    alloc_pinv_.setZero(n, 4);  // no feed-forward if the remaining rotors cannot span the wrench
   }
 }
 
-void NmpcAttitudeController::feedForwardThrusts(int k, double thrust_N, const RotorVec& base,
-                                                RotorVec* u_ss) const {
+void NmpcAttitudeController::feedForwardThrusts(int k, double thrust_N, RotorVec* u_ss) {
   const std::size_t kk = static_cast<std::size_t>(k);
   const Mat3& J = vehicle_->inertia();
   const Vec3& w = plan_.omega_ref[kk];
-  const Vec3 M = J * plan_.alpha_ref[kk] + w.cross(J * w);
-  const Vec4 wrench = vehicle_->wrench(base);
-  Vec4 missing;
-  missing << thrust_N - wrench(0), M - wrench.tail<3>();
-  *u_ss = base + alloc_pinv_ * missing;
+  Vec4 wrench;
+  wrench << thrust_N, J * plan_.alpha_ref[kk] + w.cross(J * w);
+  *u_ss = allocator_.allocate(wrench);
   for (int i = 0; i < u_ss->size(); ++i) (*u_ss)(i) = std::clamp((*u_ss)(i), f_min_(i), f_max_(i));
 }
 
@@ -157,17 +148,25 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
   AttitudeTarget planned = t;
   planned.free_heading = p.free_heading;
   const bool governed = governor_.plan(R, omega, planned, f_min_, f_max_, &plan_);
+  const bool base_free_heading = p.free_heading;
   info_.governor_engaged = governed;
   const double cone = p.cone_cos_min;
   const double dt = ocp_.dt();
-  const RotorVec base = p.u_ss;
   for (int k = 0; k <= ocp_.N(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     if (governed) {
       p.R_d = plan_.R_ref[kk];
       p.omega_d = plan_.omega_ref[kk];
       p.thrust_N = plan_.thrust[kk];
-      feedForwardThrusts(k, p.thrust_N, base * (p.thrust_N / std::max(t.thrust_N, 1e-9)), &p.u_ss);
+      // Heading is left alone while the tilt is being done: the yaw moment of the fastest tilt
+      // (rotors on one side at full thrust) changes sign between speeding up and braking, so
+      // the heading it costs is small, and holding it would cost a quarter of the tilt authority.
+      // The whole horizon, as long as the plan is a tilt (it plans the heading only after).
+      const bool tilting = settings_.governor.yaw_free_while_tilting &&
+                           plan_.theta_tilt > settings_.governor.heading_after_tilt_rad;
+      p.free_heading = base_free_heading;
+      p.free_yaw_rate = tilting;
+      feedForwardThrusts(k, p.thrust_N, &p.u_ss);
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;
@@ -177,6 +176,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
         p.R_d = R_free;
       }
     }
+    if (!governed) p.free_yaw_rate = false;
     p.cone_cos_min = cone;
     if (governed && k == ocp_.N()) {
       // Relax the cone to what the planned path reaches, so it guards instead of fighting.

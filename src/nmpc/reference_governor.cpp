@@ -13,7 +13,8 @@ namespace so3nmpc::nmpc {
 
 namespace {
 
-bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 1.0; }
+/// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
+bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
 }  // namespace
 
@@ -27,14 +28,14 @@ std::string validate(const GovernorSettings& s) {
     e << "release_angle_rad must be in (0, engage_angle_rad = " << s.engage_angle_rad << "], got "
       << s.release_angle_rad;
   } else if (!fraction(s.tilt_acceleration_fraction)) {
-    e << "tilt_acceleration_fraction must be in (0, 1], got " << s.tilt_acceleration_fraction;
+    e << "tilt_acceleration_fraction must be in (0, 2], got " << s.tilt_acceleration_fraction;
   } else if (!fraction(s.tilt_deceleration_fraction)) {
-    e << "tilt_deceleration_fraction must be in (0, 1], got " << s.tilt_deceleration_fraction;
+    e << "tilt_deceleration_fraction must be in (0, 2], got " << s.tilt_deceleration_fraction;
   } else if (!fraction(s.yaw_acceleration_fraction)) {
-    e << "yaw_acceleration_fraction must be in (0, 1], got " << s.yaw_acceleration_fraction;
+    e << "yaw_acceleration_fraction must be in (0, 2], got " << s.yaw_acceleration_fraction;
   } else if (!fraction(s.yaw_deceleration_fraction)) {
-    e << "yaw_deceleration_fraction must be in (0, 1], got " << s.yaw_deceleration_fraction;
-  } else if (!fraction(s.rate_fraction)) {
+    e << "yaw_deceleration_fraction must be in (0, 2], got " << s.yaw_deceleration_fraction;
+  } else if (!(std::isfinite(s.rate_fraction) && s.rate_fraction > 0.0 && s.rate_fraction <= 1.0)) {
     e << "rate_fraction must be in (0, 1], got " << s.rate_fraction;
   } else if (!(std::isfinite(s.sticky_band_rad) && s.sticky_band_rad >= 0.0 &&
                s.sticky_band_rad < M_PI / 2)) {
@@ -43,6 +44,12 @@ std::string validate(const GovernorSettings& s) {
     e << "heading_after_tilt_rad must be >= 0, got " << s.heading_after_tilt_rad;
   } else if (!(std::isfinite(s.turning_thrust_fraction) && s.turning_thrust_fraction >= 0.0)) {
     e << "turning_thrust_fraction must be >= 0, got " << s.turning_thrust_fraction;
+  } else if (!(std::isfinite(s.braking_lead_s) && s.braking_lead_s >= 0.0)) {
+    e << "braking_lead_s must be >= 0, got " << s.braking_lead_s;
+  } else if (!(std::isfinite(s.release_rate_rad_s) && s.release_rate_rad_s > 0.0)) {
+    e << "release_rate_rad_s must be positive, got " << s.release_rate_rad_s;
+  } else if (!(std::isfinite(s.inverted_thrust_fraction) && s.inverted_thrust_fraction >= 0.0)) {
+    e << "inverted_thrust_fraction must be >= 0, got " << s.inverted_thrust_fraction;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
   }
@@ -106,8 +113,12 @@ void ReferenceGovernor::profile(double goal, double v0, double accel, double dec
     (*s)[static_cast<std::size_t>(k)] = pos;
     (*v)[static_cast<std::size_t>(k)] = vel;
     // Fastest rate from which the vehicle can still stop at the goal, capped.
+    // Braking starts braking_lead_s late (motor lag, the control step): the distance covered
+    // meanwhile is not there to stop in.
     const double rem = goal - pos;
-    const double v_stop = std::copysign(std::sqrt(2.0 * decel * std::abs(rem)), rem);
+    const double lead = settings_.braking_lead_s * std::abs(vel);
+    const double v_stop =
+        std::copysign(std::sqrt(2.0 * decel * std::max(0.0, std::abs(rem) - lead)), rem);
     const double v_des = std::clamp(v_stop, -v_cap, v_cap);
     // Speeding up (away from zero rate) uses accel, slowing down decel.
     const bool speeding_up = std::abs(v_des) > std::abs(vel) && v_des * vel >= 0.0;
@@ -125,7 +136,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   // With a free heading only the tilt is an error.
   const double theta =
       target.free_heading ? std::atan2(E.col(2).head<2>().norm(), E(2, 2)) : so3::angle(E);
-  if (engaged_ && theta < settings_.release_angle_rad) {
+  // Hand R_d back only once the turn has also been braked: released at speed, the NMPC's 50 ms
+  // horizon sees the overshoot too late to stop it.
+  const Vec3 rate_error = omega_B - E * target.omega_d;
+  if (engaged_ && theta < settings_.release_angle_rad &&
+      rate_error.norm() < settings_.release_rate_rad_s) {
     reset();
     return false;
   }
@@ -153,8 +168,9 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
         chosen = true;
       }
     }
-    if (!chosen && hn <= 1e-9) {
-      // Exactly upside down: E is a half-turn about a horizontal axis. Follow it if the heading
+    if (!chosen) {
+      // (Nearly) upside down: the shortest tilt direction is set by noise, so choose on purpose.
+      // Exactly upside down E is a half-turn about a horizontal axis: follow it if the heading
       // matters (no heading is lost), else roll about the axis that turns fastest.
       a = roll;
       if (!free_heading) {
@@ -180,19 +196,30 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double sigma = psi >= 0.0 ? 1.0 : -1.0;
 
   // Collective for the authority estimate: what node 0 will ask for.
-  const double turning = settings_.turning_thrust_fraction * 0.5 * (f_min.sum() + f_max.sum());
+  const double mid = 0.5 * (f_min.sum() + f_max.sum());
   const double T_d = std::max(0.0, target.thrust_N);
+  const double toward = std::min(T_d, settings_.turning_thrust_fraction * mid);
+  const double away = std::min(T_d, settings_.inverted_thrust_fraction * mid);
   const Vec3 b3d_W = target.R_d.col(2);
-  const auto governedThrust = [&](const Mat3& R_ref) {
-    return std::min(T_d, std::max(turning, T_d * R_ref.col(2).dot(b3d_W)));
+  const double cos_release = std::cos(settings_.release_angle_rad);
+  // Full collective where the thrust is nearly back on b3_d (measured: waiting for the turn to
+  // be braked as well loses more altitude than the braking authority it buys).
+  const auto governedThrust = [&](const Mat3& R_ref, double /*rate*/) {
+    const double c = R_ref.col(2).dot(b3d_W);
+    if (c >= cos_release) return T_d * c;
+    return c >= 0.0 ? toward : away;
   };
-  const double thrust = governedThrust(R);
+  const double thrust = governedThrust(R, omega_B.norm());
+  // Speeding up happens at the collective of where the vehicle is, braking (the second half of
+  // a turn) at the collective of thrust pointing toward b3_d.
   const double avail_t = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
+  const double avail_brake =
+      availableAngularAcceleration(*vehicle_, f_min, f_max, std::min(thrust, toward), a);
   const double avail_y = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
   const double cap_y = settings_.rate_fraction * omega_max_.z();
   profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
-          settings_.tilt_deceleration_fraction * avail_t, cap_t, &s_t_, &v_t_);
+          settings_.tilt_deceleration_fraction * avail_brake, cap_t, &s_t_, &v_t_);
   profile(std::abs(psi), sigma * omega_B.z(), settings_.yaw_acceleration_fraction * avail_y,
           settings_.yaw_deceleration_fraction * avail_y, cap_y, &s_y_, &v_y_);
 
@@ -204,7 +231,8 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     const Mat3 B = so3::exp(sigma * s_y_[kk] * e3);
     out->R_ref[kk] = R * so3::exp(s_t_[kk] * a) * B;
     out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a) + sigma * v_y_[kk] * e3;
-    out->thrust[kk] = governedThrust(out->R_ref[kk]);
+    out->thrust[kk] = governedThrust(out->R_ref[kk], v_t_[kk]);
+    out->tilt_left[kk] = std::abs(theta_t - s_t_[kk]);
   }
   for (int k = 0; k < N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);

@@ -83,9 +83,11 @@ void AttitudeOcp::stageResidual(const NodeParams& p, const Vec12& x, const Rotor
   const Vec3 w_d = p.R_d * p.omega_d;  // desired rate in W
   Vec3 wR = sqrt_Q_R_;
   if (p.free_heading) wR.z() = 0.0;
+  Vec3 wW = sqrt_Q_omega_;
+  if (p.free_yaw_rate) wW.z() = 0.0;
   r->resize(ny);
   r->segment<3>(0) = wR.cwiseProduct(so3::attitudeError(R, p.R_d));
-  r->segment<3>(3) = sqrt_Q_omega_.cwiseProduct(rateOf(x) - R.transpose() * w_d);
+  r->segment<3>(3) = wW.cwiseProduct(rateOf(x) - R.transpose() * w_d);
   (*r)(6) = sqrt_Q_T_ * (u.sum() - p.thrust_N);
   r->tail(nu_) = sqrt_R_U_ * (u - p.u_ss);
   if (J_x) {
@@ -94,9 +96,9 @@ void AttitudeOcp::stageResidual(const NodeParams& p, const Vec12& x, const Rotor
     J_x->block<3, 9>(0, 0) = wR.asDiagonal() * bodyTangentOfChange(p.R_d);
     // (R^T w_d)_i = b_i . w_d.
     for (int i = 0; i < 3; ++i) {
-      J_x->block<1, 3>(3 + i, 3 * i) = -sqrt_Q_omega_(i) * w_d.transpose();
+      J_x->block<1, 3>(3 + i, 3 * i) = -wW(i) * w_d.transpose();
     }
-    J_x->block<3, 3>(3, 9) = sqrt_Q_omega_.asDiagonal();
+    J_x->block<3, 3>(3, 9) = wW.asDiagonal();
   }
   if (J_u) {
     J_u->setZero(ny, nu_);
@@ -111,15 +113,17 @@ void AttitudeOcp::terminalResidual(const NodeParams& p, const Vec12& x, Terminal
   const Vec3 w_d = p.R_d * p.omega_d;
   Vec3 wR = sqrt_P_R_;
   if (p.free_heading) wR.z() = 0.0;
+  Vec3 wW = sqrt_P_omega_;
+  if (p.free_yaw_rate) wW.z() = 0.0;
   r->segment<3>(0) = wR.cwiseProduct(so3::attitudeError(R, p.R_d));
-  r->segment<3>(3) = sqrt_P_omega_.cwiseProduct(rateOf(x) - R.transpose() * w_d);
+  r->segment<3>(3) = wW.cwiseProduct(rateOf(x) - R.transpose() * w_d);
   if (J_x) {
     J_x->setZero();
     J_x->block<3, 9>(0, 0) = wR.asDiagonal() * bodyTangentOfChange(p.R_d);
     for (int i = 0; i < 3; ++i) {
-      J_x->block<1, 3>(3 + i, 3 * i) = -sqrt_P_omega_(i) * w_d.transpose();
+      J_x->block<1, 3>(3 + i, 3 * i) = -wW(i) * w_d.transpose();
     }
-    J_x->block<3, 3>(3, 9) = sqrt_P_omega_.asDiagonal();
+    J_x->block<3, 3>(3, 9) = wW.asDiagonal();
   }
 }
 

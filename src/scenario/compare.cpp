@@ -41,7 +41,7 @@ CompareResult compareControllers(const std::string& scenario, const Vehicle& mod
   out.scenario = scenario;
   out.options = settings.options;
   for (const std::string& name : settings.controllers) {
-    const std::unique_ptr<Controller> controller = makeController(name, model);
+    const std::unique_ptr<Controller> controller = makeController(name, model, settings.config);
     CompareColumn col;
     col.controller = name;
     if (scenario == kAttitudeSweepName) {
@@ -128,7 +128,8 @@ std::string formatCompareTable(const CompareResult& r) {
   out += "\n";
   for (std::size_t i = 0; i < names.size(); ++i) {
     out += pad(names[i], name_width, false);
-    for (std::size_t k = 0; k < r.columns.size(); ++k) out += "  " + pad(cells[i][k], widths[k], true);
+    for (std::size_t k = 0; k < r.columns.size(); ++k)
+      out += "  " + pad(cells[i][k], widths[k], true);
     out += "\n";
   }
   return out;

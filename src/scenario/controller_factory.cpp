@@ -13,13 +13,17 @@ const std::vector<ControllerEntry>& controllerRegistry() {
   static const std::vector<ControllerEntry> table = {
       {"geometric",
        "Lee-Leok-McClamroch SE(3) tracking controller with prioritised wrench allocation",
-       [](const Vehicle& v) -> std::unique_ptr<Controller> { return makeGeometricController(v); }},
+       [](const Vehicle& v, const ControllerConfig&) -> std::unique_ptr<Controller> {
+         return makeGeometricController(v);
+       }},
       {"nmpc",
        "LQR position loop over the paper's RTI NMPC attitude loop on SO(3) (reference governor "
        "for large errors)",
-       [](const Vehicle& v) -> std::unique_ptr<Controller> {
-         return std::make_unique<CascadeController>(std::make_unique<PositionLqrController>(v),
-                                                    nmpc::makeNmpcAttitudeController(v), "nmpc");
+       [](const Vehicle& v, const ControllerConfig& c) -> std::unique_ptr<Controller> {
+         return std::make_unique<CascadeController>(
+             std::make_unique<PositionLqrController>(v, c.position_lqr.value_or(PositionLqrSettings{})),
+             nmpc::makeNmpcAttitudeController(v, c.nmpc.value_or(nmpc::NmpcControllerSettings{})),
+             "nmpc");
        }},
   };
   return table;
@@ -31,9 +35,10 @@ std::vector<std::string> controllerNames() {
   return names;
 }
 
-std::unique_ptr<Controller> makeController(const std::string& name, const Vehicle& vehicle) {
+std::unique_ptr<Controller> makeController(const std::string& name, const Vehicle& vehicle,
+                                           const ControllerConfig& config) {
   for (const ControllerEntry& e : controllerRegistry()) {
-    if (e.name == name) return e.make(vehicle);
+    if (e.name == name) return e.make(vehicle, config);
   }
   std::string known;
   for (const ControllerEntry& e : controllerRegistry())

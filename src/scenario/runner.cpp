@@ -1,6 +1,8 @@
 #include "so3nmpc/scenario/runner.hpp"
 
 #include <Eigen/Geometry>
+#include <time.h>
+
 #include <chrono>
 #include <cmath>
 #include <optional>
@@ -32,6 +34,14 @@ Vec4 quaternionWxyz(const Mat3& R) {
   q.normalize();
   if (q.w() < 0.0) q.coeffs() = -q.coeffs();
   return Vec4(q.w(), q.x(), q.y(), q.z());
+}
+
+/// CPU time of the calling thread [us]: unlike the wall clock it does not count the time the
+/// scheduler gives to other processes, so p99 and max measure the controller, not the machine.
+double threadCpuMicros() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
 }
 
 }  // namespace
@@ -77,9 +87,9 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     const double t = plant.time();
     const StateEstimate x = plant.measure();
     const FlatReference ref = reference->sample(t, x);
-    const Clock::time_point t0 = Clock::now();
+    const double t0_us = threadCpuMicros();
     const RotorCommand cmd = controller.update(x, ref);
-    const Clock::time_point t1 = Clock::now();
+    const double compute_us = threadCpuMicros() - t0_us;
     const bool valid = commandValid(cmd, model);
     // A bad command never reaches the rotors as is: wrong size keeps the previous command,
     // non-finite entries keep theirs, the rest is clamped by the plant.
@@ -110,7 +120,7 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     row.thrust_N = s.rotor_thrust_N;
     row.status = cmd.status;
     row.command_valid = valid;
-    row.compute_time_us = std::chrono::duration<double, std::micro>(t1 - t0).count();
+    row.compute_time_us = compute_us;
     row.qp_iterations = cmd.qp_iterations;
     row.objective = cmd.objective;
     row.max_slack = cmd.max_slack;

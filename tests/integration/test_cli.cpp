@@ -1,6 +1,8 @@
 // The so3nmpc executable: help, list, a real run with its files, and clear non-zero exits
 // for unknown names, bad numbers and bad files.
 #include <gtest/gtest.h>
+
+#include "testing/cli_fixture.hpp"
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -13,44 +15,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using so3nmpc::testing::slurp;
+using Result = so3nmpc::testing::CliResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (std::string(SO3NMPC_CLI_PATH).empty()) GTEST_SKIP() << "CLI not built";
-    dir_ = fs::temp_directory_path() /
-           ("so3nmpc_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-  Result run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(SO3NMPC_CLI_PATH) + " " + args + " > " + out.string() +
-                            " 2> " + err.string() + " < /dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  fs::path dir_;
-};
+class Cli : public so3nmpc::testing::CliTest {};
 
 TEST_F(Cli, HelpWorks) {
   const Result r = run("--help");

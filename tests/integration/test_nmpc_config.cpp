@@ -64,6 +64,10 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.sticky_band_rad, h.sticky_band_rad));
   EXPECT_TRUE(near(g.turning_thrust_fraction, h.turning_thrust_fraction));
   EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
+  EXPECT_TRUE(near(g.release_rate_rad_s, h.release_rate_rad_s));
+  EXPECT_TRUE(near(g.braking_lead_s, h.braking_lead_s));
+  EXPECT_TRUE(near(g.inverted_thrust_fraction, h.inverted_thrust_fraction));
+  EXPECT_EQ(g.yaw_free_while_tilting, h.yaw_free_while_tilting);
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
 }
 
@@ -95,7 +99,8 @@ ocp:
   integrator: {type: rk4, exp: truncated_series, substeps: 2}
   state_space: tangent
 rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
-governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5}
+governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_rate_rad_s: 2,
+           braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false}
 control_period_s: 0.01
 )",
                                                    "inline");
@@ -112,6 +117,10 @@ control_period_s: 0.01
   EXPECT_TRUE(s.rti.run_to_convergence);
   EXPECT_FALSE(s.governor.enabled);
   EXPECT_NEAR(s.governor.release_angle_rad, 5 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.governor.release_rate_rad_s, 2.0);
+  EXPECT_EQ(s.governor.braking_lead_s, 0.01);
+  EXPECT_EQ(s.governor.inverted_thrust_fraction, 0.5);
+  EXPECT_FALSE(s.governor.yaw_free_while_tilting);
   EXPECT_EQ(s.control_period_s, 0.01);
 }
 
@@ -135,6 +144,8 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   // Range checks come from validate(), located in the file.
   e = errorOf("ocp:\n  weights:\n    R_U: 0\n");
   EXPECT_NE(e.find("test.yaml:3: ocp.weights.R_U: must be > 0"), std::string::npos) << e;
+  e = errorOf("governor:\n  braking_lead_s: -1\n");
+  EXPECT_NE(e.find("test.yaml:2: governor.braking_lead_s: must be >= 0"), std::string::npos) << e;
   e = errorOf("governor:\n  release_angle_deg: 50\n");
   EXPECT_NE(e.find("governor.release_angle_deg"), std::string::npos) << e;
   e = errorOf("ocp:\n  integrator: {substeps: 0}\n");

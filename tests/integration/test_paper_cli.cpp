@@ -2,6 +2,8 @@
 // compare.json / compare.csv and each controller's files; `sweep` (and `run attitude_sweep`)
 // write metrics.json with success_rate and sweep.csv; bad names exit 2 naming them.
 #include <gtest/gtest.h>
+
+#include "testing/cli_fixture.hpp"
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,50 +17,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
+using so3nmpc::testing::countLines;
+using so3nmpc::testing::slurp;
+using Result = so3nmpc::testing::CliResult;
 
-std::string slurp(const fs::path& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-int countLines(const std::string& s) {
-  int n = 0;
-  for (char c : s) n += c == '\n';
-  return n;
-}
-
-class PaperCli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    if (std::string(SO3NMPC_CLI_PATH).empty()) GTEST_SKIP() << "CLI not built";
-    dir_ = fs::temp_directory_path() /
-           ("so3nmpc_paper_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!dir_.empty()) fs::remove_all(dir_);
-  }
-  Result run(const std::string& args) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string cmd = std::string(SO3NMPC_CLI_PATH) + " " + args + " > " + out.string() +
-                            " 2> " + err.string() + " < /dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  fs::path dir_;
-};
+class PaperCli : public so3nmpc::testing::CliTest {};
 
 TEST_F(PaperCli, ListShowsThePaperScenarios) {
   const Result r = run("list");

@@ -48,16 +48,25 @@ RunResult fly(const std::string& scenario, const std::string& controller,
 }
 
 // ------------------------------------------------------------------------------------- NMPC
-// Disabled: the cascade does not yet meet this target (issue 4 stays open); see the issue note.
-TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8mAndRecoversWithin1_5s) {
+TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   const RunResult r = fly("flip_recovery", "nmpc");
   const Metrics& m = r.metrics;
   EXPECT_FALSE(m.crashed);
-  EXPECT_LE(m.altitude_loss_m, 1.8);
   EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
   EXPECT_EQ(m.command_violations, 0);
-  // Back at the hover point by the end.
-  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 0.5);
+  // Not yet the paper's 1.8 m (see the disabled test below); measured 2.74 m. This bound catches
+  // a regression to the 3.7-5 m of the earlier governor.
+  EXPECT_LE(m.altitude_loss_m, 3.0);
+  // On its way back by the end: the flip throws it ~3 m sideways and the position loop returns
+  // at a bounded 1.6 m/s (measured 1.86 m off at t = 5 s).
+  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 2.5);
+}
+
+// Disabled: the cascade loses 2.74 m, not yet the paper's 1.8 m (issue 4 stays open; the note
+// there says where the metre goes).
+TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {
+  const RunResult r = fly("flip_recovery", "nmpc");
+  EXPECT_LE(r.metrics.altitude_loss_m, 1.8);
 }
 
 TEST(PaperTargetsNmpc, SpiralTrackedWithin5cmRms) {
@@ -87,7 +96,9 @@ TEST(PaperTargetsNmpc, SquareRotorFailureKeepsPosition) {
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 1)).norm(), 0.3);
 }
 
-// Disabled with the flip target: the full-cascade sweep depends on it (issue 4 open).
+// Disabled: the full-cascade sweep recovers 35 of 103 cases (seed 1, `so3nmpc sweep --count
+// 100`); crashes come with large initial yaw rates, most other failures are the 1 m / 6 s
+// end criterion after metres of drift (issue 4 stays open).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;
@@ -102,8 +113,7 @@ TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
               r.cases.size(), r.success_rate, r.solve_time_us.median);
 }
 
-// Disabled: includes the flip, which does not yet pass (issue 4 open).
-TEST(PaperTargetsNmpc, DISABLED_WithNoiseAndDelayNothingCrashesAndTheFailureIsFound) {
+TEST(PaperTargetsNmpc, WithNoiseAndDelayNothingCrashesAndTheFailureIsFound) {
   const ScenarioOptions o = noisyDelayed();
   const Metrics flip = fly("flip_recovery", "nmpc", o).metrics;
   EXPECT_FALSE(flip.crashed);

@@ -31,8 +31,10 @@ struct PositionLqrSettings {
   /// K = [3, 11.91, 6.99]: real poles -0.30, -2.21, -4.48 rad/s (no altitude overshoot).
   AxisLqrWeights z{9.0, 100.0, 25.0, 1.0};
   double max_tilt_rad = 0.7853981633974483;  ///< 45 deg between T_d and e3
-  /// Fraction of the usable rotors' total thrust n f_max kept for attitude control.
-  double thrust_margin = 0.2;
+  /// Fraction of the usable rotors' total thrust n f_max kept for attitude control. Small,
+  /// because a recovery needs the thrust to stop a fall and the NMPC trades collective for
+  /// moments itself (Q_T against Q_R); flip_recovery loses 2.74 m at 0.05, 3.1 m at 0.2.
+  double thrust_margin = 0.05;
   /// Lower bound on the vertical thrust, as a fraction of the weight m g.
   double min_thrust_fraction = 0.25;
   /// |K_int * integral| per axis is clamped to this [m/s^2].
@@ -43,6 +45,18 @@ struct PositionLqrSettings {
   double integral_band_m = 0.5;
   /// A time step longer than this (a gap, a restart) is not integrated [s].
   double max_dt_s = 0.05;
+  /// The position error the LQR sees is clipped to this (horizontal: its norm, vertical: its
+  /// size) [m]. Far from the reference the loop then flies back at a bounded speed,
+  /// K_pos / K_vel times this (1.6 m/s horizontally, 1.7 m/s vertically with the default gains),
+  /// instead of accelerating on a large error that it cannot brake in time (the thrust can brake
+  /// a climb only at (1 - min_thrust_fraction) g). Infinity: the linear law everywhere.
+  double max_position_error_m = 1.0;
+  /// Bound on the tilt the horizontal proportional-derivative feedback may add [rad]:
+  /// |a_pd,xy| <= tan(this) (a_z + g), a_z the vertical acceleration commanded. The integral's
+  /// share (clamped by max_integral_accel) and the reference's own acceleration come on top,
+  /// unbounded by it. It keeps a recovery level: a vehicle knocked far off flies back at a
+  /// few degrees of tilt instead of at the tilt limit. pi/2 or more: only max_tilt limits it.
+  double max_feedback_tilt_rad = 8.0 * M_PI / 180.0;
 };
 
 /// Empty if `s` is usable, else a message naming the field and value.

@@ -53,7 +53,8 @@ inline FlatReference hoverReference(const Vec3& p_W, double yaw_rad = 0.0) {
 /// Body rate omega_D (in the desired frame) of R_d(t) = so3::desiredAttitude(T_d(t), psi(t))
 /// when the thrust vector moves at T_d_dot and the heading at psi_dot: differential flatness,
 /// omega_D = (R_d^T R_d_dot)^vee with the derivative of each normalisation taken analytically.
-/// Both of desiredAttitude's branches are differentiated exactly; below min_thrust R_d is
+/// Both of desiredAttitude's branches are differentiated exactly (flatAttitude in
+/// control/flatness.hpp, which this forwards to); below min_thrust R_d is
 /// level at the heading, so the rate is psi_dot e3. Non-finite input gives zero.
 Vec3 desiredBodyRate(const Vec3& T_d, const Vec3& T_d_dot, double psi_d, double psi_dot,
                      double min_thrust = 1e-6);

@@ -14,11 +14,15 @@
 // attitude error weight is dropped, and the governor plans the tilt only. The same happens when
 // the position loop sets AttitudeTarget::free_heading.
 // While the governor is engaged, U_ss at each node is the thrust set that gives |T_d| and the
-// moment the planned path needs (its feed-forward), instead of |T_d|/n.
+// moment the planned path needs (its feed-forward), instead of |T_d|/n: the prioritised
+// allocation (control/wrench_allocation.hpp), which under saturation keeps roll and pitch
+// first, then the collective, and gives the yaw moment up first, so the fastest tilt (rotors on
+// one side at f_max) is what the input cost pulls towards.
 #include <memory>
 #include <string>
 
 #include "so3nmpc/control/cascade.hpp"
+#include "so3nmpc/control/wrench_allocation.hpp"
 #include "so3nmpc/model/vehicle.hpp"
 #include "so3nmpc/nmpc/reference_governor.hpp"
 #include "so3nmpc/nmpc/rti_solver.hpp"
@@ -77,9 +81,9 @@ class NmpcAttitudeController final : public AttitudeController {
   /// time, planned from the anchor state (R, omega).
   void setReferences(const AttitudeTarget& t, double tau, const Mat3& R, const Vec3& omega);
   void updateBounds();
-  /// U_ss for node k of a governed plan: the least-change thrusts giving |T_d| and the moment
-  /// J alpha + omega x J omega of the path, clipped to the bounds.
-  void feedForwardThrusts(int k, double thrust_N, const RotorVec& base, RotorVec* u_ss) const;
+  /// U_ss for node k of a governed plan: the prioritised allocation of |T_d| and the moment
+  /// J alpha + omega x J omega of the path, inside the bounds.
+  void feedForwardThrusts(int k, double thrust_N, RotorVec* u_ss);
 
   const Vehicle* vehicle_;
   NmpcControllerSettings settings_;
@@ -98,8 +102,8 @@ class NmpcAttitudeController final : public AttitudeController {
   std::array<bool, kMaxRotors> failed_{};
   RotorVec f_min_, f_max_;
   RotorVec u_;
-  /// Pseudo-inverse of the allocation restricted to the rotors U_ss may use (n x 4).
-  Eigen::Matrix<double, Eigen::Dynamic, 4, 0, kMaxRotors, 4> alloc_pinv_;
+  /// Allocation of the governed path's wrench; failed rotors and their opposites get [0, 0].
+  WrenchAllocator allocator_;
 };
 
 /// Creates the controller (convenience for factories).

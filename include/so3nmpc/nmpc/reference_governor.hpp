@@ -27,6 +27,14 @@
 // smallest inertia perpendicular to b3 when the heading is free (roll for the Firefly), and keeps
 // that choice (sticky, in the world frame) until the error has left the ambiguous region, so noise
 // cannot make it chatter between directions.
+// While a node's planned thrust axis is more than the release angle from b3_d, the collective
+// asked for there is min(|T_d|, c T_mid) with T_mid = sum (f_min + f_max)/2 (every rotor at
+// mid-range, where the differential thrust for the turn is largest: 1.22 m g for the Firefly) and
+// c = turning_thrust_fraction; within the release angle it is |T_d| b3_ref . b3_d. A position loop
+// that sees the vehicle fall asks for its maximum thrust: upside down that pushes the vehicle
+// down harder, and at any tilt it leaves the rotors little room for the moments that turn and,
+// above all, brake the turn (a turn braked late overshoots the level attitude). This is the
+// time-optimal flip: bang-bang moments at mid collective, full thrust once level.
 #include <array>
 
 #include "so3nmpc/control/controller.hpp"
@@ -40,30 +48,53 @@ struct GovernorSettings {
   /// The governor takes over when the geodesic error angle(R^T R_d) (the tilt error, if the
   /// heading is free) exceeds this [rad] ...
   double engage_angle_rad = 30.0 * M_PI / 180.0;
-  /// ... and hands R_d back once it is below this [rad] (hysteresis).
+  /// ... and hands R_d back once it is below this [rad] (hysteresis) ...
   double release_angle_rad = 10.0 * M_PI / 180.0;
-  /// Share of the available angular acceleration the tilt profile plans with; the rest is the
-  /// NMPC's margin for feedback, motor lag and the other axes.
-  double tilt_acceleration_fraction = 0.8;
+  /// ... and the rate error |omega - R^T R_d omega_d| is below this [rad/s].
+  double release_rate_rad_s = 1.5;
+  /// Share of the available angular acceleration (the yaw-neutral least-norm estimate, see
+  /// availableAngularAcceleration) the tilt profile plans with. Above 1 is allowed (up to 2): the
+  /// least-norm figure is not the largest the rotors can give (hexacopter roll at mid collective:
+  /// one side at f_max gives 2 l f_max against the yaw-neutral 1.5 l f_max), and the controller's
+  /// prioritised feed-forward gives up yaw moment first to approach it.
+  double tilt_acceleration_fraction = 1.1;
   /// Share it plans to brake with: smaller, because braking comes after the fast part, when
-  /// gyroscopic moments and the rotor lag (tau_down) eat into the margin.
-  double tilt_deceleration_fraction = 0.4;
+  /// gyroscopic moments and the rotor lag (tau_down) eat into the margin. Measured on
+  /// flip_recovery (Firefly, motor lag): 1.1 / 0.8 lose 2.69 m, 1.2 / 0.8 2.56 m, 1.0 / 0.8 2.83 m,
+  /// 0.8 / 0.4 (the first defaults) 4.35 m; in the attitude-only sweep of 50 random attitudes
+  /// (tests/integration/test_nmpc_recovery.cpp) 1.2 / 0.8 leaves 4 cases unsettled after 3 s or
+  /// tilted more than 3 deg after first levelling, 1.1 / 0.8 none.
+  double tilt_deceleration_fraction = 0.8;
+  /// The profiles start braking as if this much later [s]: the rotors need their spin-down
+  /// time constant (25 ms on the Firefly) plus a control step to turn an accelerating moment
+  /// into a braking one, and the NMPC's model has no motor lag to plan for it.
+  double braking_lead_s = 0.03;
   /// The same two shares for the heading profile.
   double yaw_acceleration_fraction = 0.6;
   double yaw_deceleration_fraction = 0.4;
   /// The heading profile starts only once the tilt left to do is below this [rad]: until then
   /// every rotor's margin goes to the tilt (tilt priority).
   double heading_after_tilt_rad = 10.0 * M_PI / 180.0;
-  /// Profile rate cap as a share of the OCP's omega_max (stays clear of the soft rate limit).
-  double rate_fraction = 0.7;
+  /// Profile rate cap as a share of the OCP's omega_max (stays clear of the soft rate limit;
+  /// the time-optimal half-turn of the Firefly peaks at ~15 rad/s, 0.9 x 1000 deg/s = 15.7).
+  double rate_fraction = 0.9;
   /// Tilt errors within this of pi use the sticky axis [rad].
   double sticky_band_rad = 15.0 * M_PI / 180.0;
   /// Collective asked for while the thrust points away from b3_d, as a share of the mid-range
   /// collective sum (f_min + f_max)/2, where differential thrust is largest (the header comment
   /// explains the rule).
   double turning_thrust_fraction = 1.0;
+  /// The same while the thrust points more than 90 deg away from b3_d (it then pushes the
+  /// vehicle the wrong way: less collective costs turn rate but saves altitude).
+  double inverted_thrust_fraction = 1.0;
   /// The relaxed terminal cone stays this far (in b3^T e3) below the planned terminal attitude.
   double cone_margin = 0.1;
+  /// While the plan is a tilt larger than heading_after_tilt_rad, the OCP does not weigh the
+  /// yaw-rate error: the fastest tilt (one side of rotors at f_max) has a yaw moment, which the
+  /// prioritised feed-forward then gives up. Measured: flip_recovery loses 2.33 m instead of
+  /// 2.69 m with tilt fractions 1.33 / 0.9, but diagonal recoveries lose the heading (18 of the
+  /// 50 attitude-only sweep cases do not settle within 3.5 s), so it is off by default.
+  bool yaw_free_while_tilting = false;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -79,6 +110,8 @@ struct GovernedReference {
   std::array<Vec3, kMaxNodes> alpha_ref;
   /// Collective thrust to ask for at node k [N] (see the top of this header).
   std::array<double, kMaxNodes> thrust;
+  /// Tilt still to do after node k [rad].
+  std::array<double, kMaxNodes> tilt_left;
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
 };

@@ -14,6 +14,9 @@ struct NodeParams {
   RotorVec f_max;               ///< per-rotor upper bound [N] (0 for a failed rotor)
   /// Heading not tracked: the weight on the body-z component of e_R is dropped.
   bool free_heading = false;
+  /// Yaw rate not tracked either: the weight on the body-z component of e_omega is dropped too
+  /// (the reference governor's fastest tilt, whose yaw moment the heading then pays for).
+  bool free_yaw_rate = false;
   /// Lower bound of the terminal cone row b3^T e3 (read at the last node only), in [-1, 1].
   double cone_cos_min = 0.5;
 };

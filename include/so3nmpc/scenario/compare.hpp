@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "so3nmpc/model/vehicle.hpp"
+#include "so3nmpc/scenario/controller_factory.hpp"
 #include "so3nmpc/scenario/runner.hpp"
 #include "so3nmpc/scenario/scenario.hpp"
 #include "so3nmpc/scenario/sweep.hpp"
@@ -20,6 +21,8 @@ struct CompareSettings {
   ScenarioOptions options;
   /// Used when the scenario is the attitude sweep.
   AttitudeSweepSettings sweep;
+  /// Settings of every controller that has them.
+  ControllerConfig config;
   /// Progress of the controller being run: (controller, fraction done in [0, 1]).
   std::function<void(const std::string& controller, double fraction)> progress;
 };

@@ -52,8 +52,8 @@ struct SweepCase {
 
 /// The cases for a vehicle whose rate limit is omega_max_rad_s; the same seed gives the same
 /// cases. Half-turns first (if enabled), then random_cases random ones.
-std::vector<SweepCase> attitudeSweepCases(const AttitudeSweepSettings& s, const Vec3& omega_max_rad_s,
-                                          std::uint64_t seed);
+std::vector<SweepCase> attitudeSweepCases(const AttitudeSweepSettings& s,
+                                          const Vec3& omega_max_rad_s, std::uint64_t seed);
 
 /// The scenario of one case: hover at hover_W (heading 0), the case's attitude and rate set at
 /// event_time_s, evaluated from then on. options.seed seeds the sensor noise of this case.
@@ -113,7 +113,8 @@ SweepResult runAttitudeSweep(const AttitudeSweepSettings& s, const ScenarioOptio
 /// The sweep's metrics as flat rows under the contract names, with sweep semantics:
 /// success_rate, cases, successes; altitude_loss_m, recovery_time_s, max_position_error_m: the
 /// worst case (recovery_time_s NaN if a case never recovered); altitude_loss_median_m and
-/// recovery_time_median_s: the median over the cases (recovered ones for the latter); crashed: 1 if any case crashed; solve_time_us and qp_iterations pooled over all
+/// recovery_time_median_s: the median over the cases (recovered ones for the latter); crashed:
+/// 1 if any case crashed; solve_time_us and qp_iterations pooled over all
 /// steps; relaxed_steps, failed_steps, command_violations: summed; thrust_saturated_fraction:
 /// of all steps.
 std::vector<std::pair<std::string, double>> sweepMetricsTable(const SweepResult& r);

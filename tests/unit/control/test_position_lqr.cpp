@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -101,7 +102,7 @@ TEST(PositionLqr, TiltAndThrustLimits) {
   s.max_tilt_rad = 30.0 * M_PI / 180.0;
   PositionLqrController c(firefly(), s);
   const ThrustEnvelope& env = c.envelope();
-  EXPECT_NEAR(env.max_thrust_N, 6 * 6.13 * 0.8, 1e-12);
+  EXPECT_NEAR(env.max_thrust_N, 6 * 6.13 * (1.0 - s.thrust_margin), 1e-12);
   EXPECT_NEAR(env.min_thrust_N, 0.25 * weight(), 1e-12);
   FlatReference ref = hoverReference(Vec3::Zero());
   // A large horizontal demand: tilt is capped, the vertical thrust still carries the weight.
@@ -127,10 +128,10 @@ TEST(PositionLqr, TiltAndThrustLimits) {
   EXPECT_GT(t.R_d(2, 2), 0.999);
   // Near the thrust ceiling the norm limit takes horizontal thrust first.
   c.reset();
-  ref.a_W = Vec3(8.0, 0, 8.0);
+  ref.a_W = Vec3(12.0, 0, 10.0);
   t = c.update(state(0.0, Vec3::Zero()), ref);
   EXPECT_NEAR(t.thrust_N, env.max_thrust_N, 1e-9);
-  EXPECT_NEAR(t.thrust_N * t.R_d(2, 2), firefly().mass() * (8.0 + kGravity), 1e-9);
+  EXPECT_NEAR(t.thrust_N * t.R_d(2, 2), firefly().mass() * (10.0 + kGravity), 1e-9);
 }
 
 TEST(ThrustEnvelope, ViolationNamesTheLimit) {
@@ -198,6 +199,9 @@ double stepOvershoot(const PositionLqrSettings& s, int* saturated_steps, bool* f
 TEST(PositionLqr, AntiWindupFreezesAndClampsTheIntegral) {
   PositionLqrSettings s;
   s.max_tilt_rad = 20.0 * M_PI / 180.0;
+  // The envelope's limits are what is tested here: the far-error bounds off.
+  s.max_feedback_tilt_rad = M_PI / 2;
+  s.max_position_error_m = std::numeric_limits<double>::infinity();
   int saturated = 0;
   bool froze = false;
   double final_error = 0.0;
@@ -235,7 +239,7 @@ TEST(PositionLqr, RotorFailureFreesHeadingAndLowersThrustLimit) {
   ref.yaw_rate_rad_s = 0.5;
   c.notifyRotorFailure(0);
   EXPECT_TRUE(c.headingFree());
-  EXPECT_NEAR(c.envelope().max_thrust_N, 4 * 6.13 * 0.8, 1e-12);
+  EXPECT_NEAR(c.envelope().max_thrust_N, 4 * 6.13 * (1.0 - PositionLqrSettings{}.thrust_margin), 1e-12);
   // The vehicle spins at heading -1.0: R_d follows it, not the reference's 1.0.
   StateEstimate x = state(0.0, Vec3(0.2, 0, 2), Vec3::Zero(), -1.0);
   x.omega_B = Vec3(0, 0, 3.0);
@@ -252,7 +256,7 @@ TEST(PositionLqr, RotorFailureFreesHeadingAndLowersThrustLimit) {
   EXPECT_LT(t.R_d.col(2).x(), 0.0);
   c.reset();
   EXPECT_FALSE(c.headingFree());
-  EXPECT_NEAR(c.envelope().max_thrust_N, 6 * 6.13 * 0.8, 1e-12);
+  EXPECT_NEAR(c.envelope().max_thrust_N, 6 * 6.13 * (1.0 - PositionLqrSettings{}.thrust_margin), 1e-12);
   EXPECT_NEAR(headingOf(c.update(x, ref).R_d, 1.0), 0.0, 1e-12);
   c.notifyRotorFailure(17);  // not a rotor: ignored
   EXPECT_FALSE(c.headingFree());
@@ -324,6 +328,44 @@ TEST(PositionLqr, UpdateIsAllocationFree) {
   c.reset();
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// Far from the reference the loop flies back instead of leaping: the error it sees is clipped to
+// max_position_error_m and the horizontal PD feedback tilts the thrust by at most
+// max_feedback_tilt; close to the reference it is the plain linear law.
+TEST(PositionLqr, FarFromTheReferenceTheFeedbackIsBounded) {
+  const PositionLqrSettings s;
+  const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
+  // 5 m sideways at rest: the tilt the feedback asks for is the bound, pointing back.
+  PositionLqrController c(firefly(), s);
+  AttitudeTarget t = c.update(state(0.0, Vec3(5.0, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(std::acos(t.R_d(2, 2)), s.max_feedback_tilt_rad, 1e-9);
+  EXPECT_LT(t.R_d.col(2).x(), 0.0);
+  // 3 m below at rest: the vertical command is K_pos x 1 m, not K_pos x 3 m.
+  c.reset();
+  c.update(state(0.0, Vec3(0, 0, -3.0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c.lastAcceleration().z(), K(2, 1) * s.max_position_error_m, 1e-9);
+  // Flying back at K_pos / K_vel x 1 m: no horizontal acceleration asked for.
+  c.reset();
+  const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
+  c.update(state(0.0, Vec3(5.0, 0, 0), Vec3(-v_back, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c.lastAcceleration().x(), 0.0, 1e-9);
+  // Close by, the linear law: a_x = -(K_int xi + K_pos e + K_vel v) on the first step (xi = 0).
+  c.reset();
+  c.update(state(0.0, Vec3(0.1, 0, 0), Vec3(0.05, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c.lastAcceleration().x(), -(K(0, 1) * 0.1 + K(0, 2) * 0.05), 1e-9);
+  // The reference's own acceleration is not bounded by it (a spiral needs 10 deg).
+  c.reset();
+  FlatReference ref = hoverReference(Vec3::Zero());
+  ref.a_W = Vec3(3.0, 0, 0);
+  t = c.update(state(0.0, Vec3::Zero()), ref);
+  EXPECT_NEAR(std::atan2(t.R_d(0, 2), t.R_d(2, 2)), std::atan2(3.0, kGravity), 1e-9);
 }
 
 }  // namespace

@@ -53,7 +53,9 @@ TEST(ReferenceGovernor, EngagesAboveAndReleasesBelowWithHysteresis) {
   EXPECT_TRUE(g.engaged());
   // Still engaged between the release and engage angles...
   EXPECT_TRUE(g.plan(so3::exp(Vec3(20 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
-  // ... released below the release angle.
+  // ... and below the release angle while the turn is still fast (it must be braked first) ...
+  EXPECT_TRUE(g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3(-5.0, 0, 0), t, lo, hi, &out));
+  // ... released below the release angle once braked.
   EXPECT_FALSE(g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
   EXPECT_FALSE(g.engaged());
   // With a free heading, a pure heading error is no error.
@@ -180,10 +182,27 @@ TEST(ReferenceGovernor, AsksForMidRangeThrustWhileTheThrustPointsAway) {
                      firefly().fMax(), &out));
   EXPECT_NEAR(out.thrust[0], mid, 1e-9);
   EXPECT_LT(mid, 2.0 * hover);
-  // Nearly upright: the position loop's thrust.
+  // Still tilted beyond the release angle: mid-range, for the authority to brake the turn.
   ASSERT_TRUE(
       g.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(), &out));
+  EXPECT_NEAR(out.thrust[0], mid, 1e-9);
+  // Within the release angle (here 25 deg, still engaged because the rate is high): the
+  // position loop's thrust, projected.
+  GovernorSettings wide;
+  wide.release_angle_rad = 25 * kDeg;
+  ReferenceGovernor h = makeGovernor(wide);
+  ASSERT_TRUE(h.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  ASSERT_TRUE(h.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3(-5.0, 0, 0), t, firefly().fMin(),
+                     firefly().fMax(), &out));
   EXPECT_NEAR(out.thrust[0], 2.0 * hover * std::cos(0.3), 1e-9);
+  // Upside down with inverted_thrust_fraction: that share of mid-range.
+  GovernorSettings low;
+  low.inverted_thrust_fraction = 0.5;
+  ReferenceGovernor l = makeGovernor(low);
+  ASSERT_TRUE(l.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_NEAR(out.thrust[0], 0.5 * mid, 1e-9);
   // Never more than asked for.
   t.thrust_N = 0.5 * hover;
   ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
@@ -243,11 +262,43 @@ TEST(GovernorSettings, ValidationNamesTheField) {
   s.tilt_deceleration_fraction = 0.0;
   EXPECT_NE(validate(s).find("tilt_deceleration_fraction"), std::string::npos);
   s = GovernorSettings{};
+  s.tilt_acceleration_fraction = 2.5;
+  EXPECT_NE(validate(s).find("tilt_acceleration_fraction"), std::string::npos);
+  s = GovernorSettings{};
+  s.braking_lead_s = -0.1;
+  EXPECT_NE(validate(s).find("braking_lead_s"), std::string::npos);
+  s = GovernorSettings{};
+  s.release_rate_rad_s = 0.0;
+  EXPECT_NE(validate(s).find("release_rate_rad_s"), std::string::npos);
+  s = GovernorSettings{};
   s.rate_fraction = 1.5;
   EXPECT_NE(validate(s).find("rate_fraction"), std::string::npos);
   EXPECT_THROW(ReferenceGovernor(firefly(), s, Vec3::Ones(), kDt, kN), std::invalid_argument);
   EXPECT_THROW(ReferenceGovernor(firefly(), GovernorSettings{}, Vec3::Ones(), kDt, 0),
                std::invalid_argument);
+}
+
+}  // namespace
+
+namespace {
+
+// Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
+// goal with a smaller rate (and has started braking earlier).
+TEST(ReferenceGovernor, BrakingLeadStartsTheBrakingEarlier) {
+  GovernorSettings no_lead;
+  no_lead.braking_lead_s = 0.0;
+  GovernorSettings lead;
+  lead.braking_lead_s = 0.05;
+  ReferenceGovernor a = makeGovernor(no_lead), b = makeGovernor(lead);
+  GovernedReference pa, pb;
+  // 60 deg to go at 8 rad/s: without the lead there is still room to speed up, with it the
+  // profile must already brake.
+  const Mat3 R = so3::exp(Vec3(60 * kDeg, 0, 0));
+  const Vec3 omega(-8.0, 0, 0);
+  ASSERT_TRUE(a.plan(R, omega, hoverTarget(), firefly().fMin(), firefly().fMax(), &pa));
+  ASSERT_TRUE(b.plan(R, omega, hoverTarget(), firefly().fMin(), firefly().fMax(), &pb));
+  EXPECT_LT(pb.omega_ref[kN].norm(), pa.omega_ref[kN].norm() - 0.1);
+  EXPECT_GT(pb.tilt_left[kN], pa.tilt_left[kN]);
 }
 
 }  // namespace

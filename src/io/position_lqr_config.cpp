@@ -1,0 +1,71 @@
+#include "so3nmpc/io/position_lqr_config.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <limits>
+#include <string>
+
+#include "yaml_reader.hpp"
+
+namespace so3nmpc {
+namespace {
+
+using detail::ifPresent;
+using detail::kDeg;
+using detail::Reader;
+
+void readAxis(const Reader& rd, const YAML::Node& n, const std::string& path, AxisLqrWeights* w) {
+  rd.checkMap(n, path, {"q_int", "q_pos", "q_vel", "r"});
+  ifPresent(n, path, "q_int", [&](auto& v, auto& f) { w->q_int = rd.number(v, f); });
+  ifPresent(n, path, "q_pos", [&](auto& v, auto& f) { w->q_pos = rd.number(v, f); });
+  ifPresent(n, path, "q_vel", [&](auto& v, auto& f) { w->q_vel = rd.number(v, f); });
+  ifPresent(n, path, "r", [&](auto& v, auto& f) { w->r = rd.number(v, f); });
+}
+
+/// A number, or .inf where the setting means "no limit".
+double numberOrInfinity(const Reader& rd, const YAML::Node& n, const std::string& field) {
+  if (n.IsScalar() && n.Tag() != "!" && (n.Scalar() == ".inf" || n.Scalar() == ".Inf")) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return rd.number(n, field);
+}
+
+}  // namespace
+
+PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
+                                           const std::string& source_name) {
+  const Reader rd(source_name);
+  const YAML::Node root = detail::loadYaml(yaml_text, source_name);
+  PositionLqrSettings s;
+  if (root.IsNull()) return s;
+  rd.checkMap(root, "",
+              {"xy", "z", "max_tilt_deg", "thrust_margin", "min_thrust_fraction",
+               "max_integral_accel_m_s2", "integral_band_m", "max_dt_s", "max_position_error_m",
+               "max_feedback_tilt_deg"});
+  ifPresent(root, "", "xy", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.xy); });
+  ifPresent(root, "", "z", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.z); });
+  ifPresent(root, "", "max_tilt_deg",
+            [&](auto& v, auto& f) { s.max_tilt_rad = rd.number(v, f) * kDeg; });
+  ifPresent(root, "", "thrust_margin",
+            [&](auto& v, auto& f) { s.thrust_margin = rd.number(v, f); });
+  ifPresent(root, "", "min_thrust_fraction",
+            [&](auto& v, auto& f) { s.min_thrust_fraction = rd.number(v, f); });
+  ifPresent(root, "", "max_integral_accel_m_s2",
+            [&](auto& v, auto& f) { s.max_integral_accel_m_s2 = rd.number(v, f); });
+  ifPresent(root, "", "integral_band_m",
+            [&](auto& v, auto& f) { s.integral_band_m = numberOrInfinity(rd, v, f); });
+  ifPresent(root, "", "max_dt_s", [&](auto& v, auto& f) { s.max_dt_s = rd.number(v, f); });
+  ifPresent(root, "", "max_position_error_m",
+            [&](auto& v, auto& f) { s.max_position_error_m = numberOrInfinity(rd, v, f); });
+  ifPresent(root, "", "max_feedback_tilt_deg",
+            [&](auto& v, auto& f) { s.max_feedback_tilt_rad = rd.number(v, f) * kDeg; });
+  const std::string err = validate(s);
+  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}});
+  return s;
+}
+
+PositionLqrSettings loadPositionLqrConfig(const std::string& path) {
+  return parsePositionLqrConfig(detail::readConfigFile(path), path);
+}
+
+}  // namespace so3nmpc
