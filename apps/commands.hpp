@@ -20,5 +20,6 @@ Command addListCommand(CLI::App& parent);
 Command addRunCommand(CLI::App& parent);
 Command addCompareCommand(CLI::App& parent);
 Command addSweepCommand(CLI::App& parent);
+Command addBenchCommand(CLI::App& parent);
 
 }  // namespace so3nmpc::cli

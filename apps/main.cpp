@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
       addRunCommand(app),
       addCompareCommand(app),
       addSweepCommand(app),
+      addBenchCommand(app),
   };
   try {
     app.parse(argc, argv);

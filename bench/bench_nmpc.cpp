@@ -1,16 +1,18 @@
-// The RTI step, phase by phase: prepare() and feedback() of the RtiSolver timed separately in a
-// closed loop on the prediction model (one shooting interval per step), for N = 5, 10, 20, 40
-// intervals over the 50 ms horizon, both QP solvers, at hover (small random rate disturbances)
-// and during a 90 deg manoeuvre (restarted every 0.5 s). Every call is recorded: the counters
-// p50_us, p99_us and max_us are per-call statistics; the mean is Google Benchmark's time.
+// The RTI step, phase by phase: prepare(), feedback() and their sum (total) of the RtiSolver
+// timed in a closed loop on the prediction model (one shooting interval per step), for N = 5,
+// 10, 20, 40 intervals over the 50 ms horizon, both QP solvers, at hover (small random rate
+// disturbances) and during a 90 deg manoeuvre (restarted every 0.5 s). Every call is timed in
+// thread CPU time (CLOCK_THREAD_CPUTIME_ID: preemption by other processes is not counted): the
+// counters p50_us (median), p99_us and max_us are per-call statistics; the mean is Google
+// Benchmark's time. `so3nmpc bench` prints the same statistics as a table.
 // BM_ControllerUpdate times the whole NmpcAttitudeController::update() (feedback, references,
 // governor, prepare) through repeated recoveries from 180 deg.
 //
 //   build/bench/bench_nmpc --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
-#include <chrono>
 #include <random>
 #include <vector>
 
@@ -24,7 +26,13 @@ using namespace so3nmpc;
 namespace {
 
 const char* const kSolvers[] = {"condensing", "riccati"};
-using Clock = std::chrono::steady_clock;
+double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+const char* const kPhases[] = {"prepare ", "feedback ", "total "};
 
 const Vehicle& firefly() {
   static const Vehicle v(fireflyParams());
@@ -44,7 +52,7 @@ void report(benchmark::State& state, std::vector<double>* samples) {
 }
 
 /// Args: N, solver (0 condensing, 1 riccati), scenario (0 hover, 1 manoeuvre), phase (0 prepare,
-/// 1 feedback), state space (0 euclidean, 1 tangent).
+/// 1 feedback, 2 total), state space (0 euclidean, 1 tangent).
 void BM_RtiPhase(benchmark::State& state) {
   const int N = static_cast<int>(state.range(0));
   ocp::OcpSettings os;
@@ -58,7 +66,7 @@ void BM_RtiPhase(benchmark::State& state) {
   const ocp::NodeParams p = ocp.hoverParams(firefly().mass() * kGravity);
   for (int k = 0; k <= N; ++k) solver.setNodeParams(k, p);
   const bool manoeuvre = state.range(2) == 1;
-  const bool time_prepare = state.range(3) == 0;
+  const int phase = static_cast<int>(state.range(3));
   const Vec12 start =
       packAttitude(manoeuvre ? so3::exp(Vec3(M_PI / 2, 0.0, 0.0)) : Mat3::Identity(), Vec3::Zero());
   const int cycle = static_cast<int>(0.5 / ocp.dt());
@@ -76,20 +84,20 @@ void BM_RtiPhase(benchmark::State& state) {
       solver.initialize(x);
       step = 0;
     }
-    const Clock::time_point t0 = Clock::now();
+    const double t0 = threadCpuSeconds();
     solver.prepare();
-    const Clock::time_point t1 = Clock::now();
+    const double t1 = threadCpuSeconds();
     solver.feedback(x, &u);
-    const Clock::time_point t2 = Clock::now();
+    const double t2 = threadCpuSeconds();
     ocp.dynamics(x, u, &x);
     if (!manoeuvre) x.tail<3>() += Vec3(noise(rng), noise(rng), noise(rng));
     ++step;
-    const double d = std::chrono::duration<double>(time_prepare ? t1 - t0 : t2 - t1).count();
+    const double d = phase == 0 ? t1 - t0 : phase == 1 ? t2 - t1 : t2 - t0;
     state.SetIterationTime(d);
     samples.push_back(d);
   }
   report(state, &samples);
-  state.SetLabel(std::string(time_prepare ? "prepare " : "feedback ") + kSolvers[state.range(1)] +
+  state.SetLabel(std::string(kPhases[phase]) + kSolvers[state.range(1)] +
                  (manoeuvre ? " manoeuvre90" : " hover") +
                  (state.range(4) == 0 ? " euclidean" : " tangent"));
 }
@@ -98,7 +106,7 @@ void rtiArgs(benchmark::internal::Benchmark* b) {
   for (int N : {5, 10, 20, 40}) {
     for (int solver : {0, 1}) {
       for (int scenario : {0, 1}) {
-        for (int phase : {0, 1}) b->Args({N, solver, scenario, phase, 0});
+        for (int phase : {0, 1, 2}) b->Args({N, solver, scenario, phase, 0});
       }
     }
   }
@@ -134,9 +142,9 @@ void BM_ControllerUpdate(benchmark::State& state) {
     StateEstimate e;
     e.R_WB = attitudeOf(x);
     e.omega_B = rateOf(x);
-    const Clock::time_point t0 = Clock::now();
+    const double t0 = threadCpuSeconds();
     const RotorCommand cmd = c.update(e, target);
-    const double d = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double d = threadCpuSeconds() - t0;
     c.ocp().dynamics(x, cmd.thrust_N, &x);
     ++step;
     state.SetIterationTime(d);

@@ -9,6 +9,76 @@ namespace so3nmpc::qp::detail {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
+
+using Stride = Eigen::OuterStride<>;
+
+/// Gamma's block rows k >= 1 (Gamma_{k+1,j} = A_k Gamma_{k,j}) and the Hessian's input blocks
+/// by the adjoint sweep, with the stage blocks as compile-time-sized maps (NX x NX, NX x NU) and
+/// coefficient-based (lazy) products: Eigen then unrolls and vectorises every small product
+/// instead of packing it for GEMM (which it picks for NX + NU + NX > 20), and that packing
+/// dominated the build. Dynamic NX/NU is the general fallback.
+template <int NX, int NU, typename MatXU, typename MatU>
+void gammaAndHessian(const OcpQp& qp, Eigen::MatrixXd& Gamma, Eigen::MatrixXd& H, MatXU& W,
+                     MatXU& Wn, MatU& Hij) {
+  using MatX = Eigen::Matrix<double, NX, NX>;
+  using MatUX = Eigen::Matrix<double, NU, NX>;
+  const int N = qp.dims.N, nx = qp.dims.nx, nu = qp.dims.nu;
+  const Eigen::Index ldg = Gamma.outerStride(), ldh = H.outerStride();
+  auto gam = [&](int k, int j) {  // block (k-1, j), k >= 1
+    return Eigen::Map<MatXU, 0, Stride>(Gamma.data() + j * nu * ldg + (k - 1) * nx, nx, nu,
+                                         Stride(ldg));
+  };
+  auto hblk = [&](int i, int j) {
+    return Eigen::Map<MatU, 0, Stride>(H.data() + j * nu * ldh + i * nu, nu, nu, Stride(ldh));
+  };
+  auto A = [&](int k) { return Eigen::Map<const MatX>(qp.A[k].data(), nx, nx); };
+  auto Q = [&](int k) { return Eigen::Map<const MatX>(qp.Q[k].data(), nx, nx); };
+  auto B = [&](int k) { return Eigen::Map<const MatXU>(qp.B[k].data(), nx, nu); };
+  auto S = [&](int k) { return Eigen::Map<const MatUX>(qp.S[k].data(), nu, nx); };
+
+  for (int k = 1; k < N; ++k) {
+    const auto Ak = A(k);
+    for (int j = 0; j < k; ++j) gam(k + 1, j).noalias() = Ak.lazyProduct(gam(k, j));
+    gam(k + 1, k) = B(k);
+  }
+  for (int j = 0; j < N; ++j) {
+    W.noalias() = Q(N).lazyProduct(gam(N, j));
+    for (int i = N - 1; i > j; --i) {
+      const auto Gij = gam(i, j);
+      Hij.noalias() = S(i).lazyProduct(Gij);
+      Hij.noalias() += B(i).transpose().lazyProduct(W);
+      hblk(i, j) = Hij;
+      hblk(j, i) = Hij.transpose();
+      Wn.noalias() = Q(i).lazyProduct(Gij);
+      Wn.noalias() += A(i).transpose().lazyProduct(W);
+      W = Wn;
+    }
+    Hij = Eigen::Map<const MatU>(qp.R[j].data(), nu, nu);
+    Hij.noalias() += B(j).transpose().lazyProduct(W);
+    hblk(j, j) = 0.5 * (Hij + Hij.transpose());  // exact symmetry for the dense solver's check
+  }
+}
+
+template <int NX, int NU>
+void gammaAndHessianFixed(const OcpQp& qp, Eigen::MatrixXd& Gamma, Eigen::MatrixXd& H) {
+  Eigen::Matrix<double, NX, NU> W, Wn;
+  Eigen::Matrix<double, NU, NU> Hij;
+  gammaAndHessian<NX, NU>(qp, Gamma, H, W, Wn, Hij);
+}
+
+/// The (NX, NU) pairs of the airframes (4, 6, 8 rotors) and state spaces (ndx 12 or 6) get a
+/// fixed-size kernel; any other size runs the dynamic one on the preallocated W, Wn, Hij.
+void gammaAndHessianDispatch(const OcpQp& qp, Eigen::MatrixXd& Gamma, Eigen::MatrixXd& H,
+                             Eigen::MatrixXd& W, Eigen::MatrixXd& Wn, Eigen::MatrixXd& Hij) {
+  const int nx = qp.dims.nx, nu = qp.dims.nu;
+  if (nx == 12 && nu == 4) return gammaAndHessianFixed<12, 4>(qp, Gamma, H);
+  if (nx == 12 && nu == 6) return gammaAndHessianFixed<12, 6>(qp, Gamma, H);
+  if (nx == 12 && nu == 8) return gammaAndHessianFixed<12, 8>(qp, Gamma, H);
+  if (nx == 6 && nu == 4) return gammaAndHessianFixed<6, 4>(qp, Gamma, H);
+  if (nx == 6 && nu == 6) return gammaAndHessianFixed<6, 6>(qp, Gamma, H);
+  if (nx == 6 && nu == 8) return gammaAndHessianFixed<6, 8>(qp, Gamma, H);
+  gammaAndHessian<Eigen::Dynamic, Eigen::Dynamic>(qp, Gamma, H, W, Wn, Hij);
+}
 }  // namespace
 
 Condenser::Condenser(const OcpQpDims& d) : dims(d), nU(d.N * d.nu), ns(d.ngTotal()) {
@@ -21,6 +91,7 @@ Condenser::Condenser(const OcpQpDims& d) : dims(d), nU(d.N * d.nu), ns(d.ngTotal
   c.setZero(N * nx);
   W.setZero(nx, nu);
   Wn.setZero(nx, nu);
+  Hnu.setZero(nu, nu);
   P.setZero(nx, nx);
   Pn.setZero(nx, nx);
   p.setZero(nx);
@@ -35,70 +106,45 @@ Condenser::Condenser(const OcpQpDims& d) : dims(d), nU(d.N * d.nu), ns(d.ngTotal
 
 void Condenser::build(const OcpQp& qp, DenseQp* dense) {
   const int N = dims.N, nx = dims.nx, nu = dims.nu;
-  auto gam = [&](int k, int j) { return Gamma.block((k - 1) * nx, j * nu, nx, nu); };  // k >= 1
   auto phi = [&](int k) { return Phi.block((k - 1) * nx, 0, nx, nx); };
   auto cst = [&](int k) { return c.segment((k - 1) * nx, nx); };
 
-  // State sensitivities: one GEMM per stage on the whole block row.
+  // State sensitivities: Phi and c per stage; Gamma together with the Hessian below.
   Phi.topRows(nx) = qp.A[0];
   Gamma.block(0, 0, nx, nu) = qp.B[0];
   c.head(nx) = qp.b[0];
   for (int k = 1; k < N; ++k) {
-    Phi.middleRows(k * nx, nx).noalias() = qp.A[k] * Phi.middleRows((k - 1) * nx, nx);
-    Gamma.block(k * nx, 0, nx, k * nu).noalias() =
-        qp.A[k] * Gamma.block((k - 1) * nx, 0, nx, k * nu);
-    Gamma.block(k * nx, k * nu, nx, nu) = qp.B[k];
+    Phi.middleRows(k * nx, nx).noalias() =
+        qp.A[k].lazyProduct(Phi.middleRows((k - 1) * nx, nx));
     c.segment(k * nx, nx) = qp.b[k];
-    c.segment(k * nx, nx).noalias() += qp.A[k] * c.segment((k - 1) * nx, nx);
+    c.segment(k * nx, nx).noalias() += qp.A[k].lazyProduct(c.segment((k - 1) * nx, nx));
   }
 
   // Hessian, column block j: W_{i,j} = sum_{k>i} (A_{k-1}..A_{i+1})' Q_k Gamma_{k,j}, swept
   // backwards; H_ij = S_i Gamma_ij + B_i' W_ij (i > j), H_jj = R_j + B_j' W_jj.
-  Eigen::MatrixXd& H = dense->H;
-  for (int j = 0; j < N; ++j) {
-    W.noalias() = qp.Q[N] * gam(N, j);
-    for (int i = N - 1; i > j; --i) {
-      auto Hij = H.block(i * nu, j * nu, nu, nu);
-      Hij.noalias() = qp.S[i] * gam(i, j);
-      Hij.noalias() += qp.B[i].transpose() * W;
-      H.block(j * nu, i * nu, nu, nu) = Hij.transpose();
-      Wn.noalias() = qp.Q[i] * gam(i, j);
-      Wn.noalias() += qp.A[i].transpose() * W;
-      std::swap(W, Wn);
-    }
-    auto Hjj = H.block(j * nu, j * nu, nu, nu);
-    Hjj = qp.R[j];
-    Hjj.noalias() += qp.B[j].transpose() * W;
-    for (int a = 0; a < nu; ++a) {  // exact symmetry for the dense solver's check
-      for (int b = a + 1; b < nu; ++b) {
-        const double s = 0.5 * (Hjj(a, b) + Hjj(b, a));
-        Hjj(a, b) = s;
-        Hjj(b, a) = s;
-      }
-    }
-  }
+  gammaAndHessianDispatch(qp, Gamma, dense->H, W, Wn, Hnu);
 
   // Gradient g0 + Gx x0 by the adjoint sweep  P_i = Q_i Phi_i + A_i' P_{i+1}, same for p.
-  P.noalias() = qp.Q[N] * phi(N);
+  P.noalias() = qp.Q[N].lazyProduct(phi(N));
   p = qp.q[N];
-  p.noalias() += qp.Q[N] * cst(N);
+  p.noalias() += qp.Q[N].lazyProduct(cst(N));
   for (int i = N - 1; i >= 0; --i) {
     auto Gi = Gx.middleRows(i * nu, nu);
     auto gi = g0.segment(i * nu, nu);
-    Gi.noalias() = qp.B[i].transpose() * P;
+    Gi.noalias() = qp.B[i].transpose().lazyProduct(P);
     gi = qp.r[i];
-    gi.noalias() += qp.B[i].transpose() * p;
+    gi.noalias() += qp.B[i].transpose().lazyProduct(p);
     if (i == 0) {
       Gi += qp.S[0];  // Phi_0 = I, c_0 = 0
       break;
     }
-    Gi.noalias() += qp.S[i] * phi(i);
-    gi.noalias() += qp.S[i] * cst(i);
-    Pn.noalias() = qp.Q[i] * phi(i);
-    Pn.noalias() += qp.A[i].transpose() * P;
+    Gi.noalias() += qp.S[i].lazyProduct(phi(i));
+    gi.noalias() += qp.S[i].lazyProduct(cst(i));
+    Pn.noalias() = qp.Q[i].lazyProduct(phi(i));
+    Pn.noalias() += qp.A[i].transpose().lazyProduct(P);
     pn = qp.q[i];
-    pn.noalias() += qp.Q[i] * cst(i);
-    pn.noalias() += qp.A[i].transpose() * p;
+    pn.noalias() += qp.Q[i].lazyProduct(cst(i));
+    pn.noalias() += qp.A[i].transpose().lazyProduct(p);
     std::swap(P, Pn);
     std::swap(p, pn);
   }
@@ -132,9 +178,10 @@ void Condenser::build(const OcpQp& qp, DenseQp* dense) {
       Cx.middleRows(o, m) = qp.C[0];
       cg.segment(o, m).setZero();
     } else {
-      G.leftCols(k * nu).noalias() = qp.C[k] * Gamma.block((k - 1) * nx, 0, nx, k * nu);
-      Cx.middleRows(o, m).noalias() = qp.C[k] * phi(k);
-      cg.segment(o, m).noalias() = qp.C[k] * cst(k);
+      G.leftCols(k * nu).noalias() =
+          qp.C[k].lazyProduct(Gamma.block((k - 1) * nx, 0, nx, k * nu));
+      Cx.middleRows(o, m).noalias() = qp.C[k].lazyProduct(phi(k));
+      cg.segment(o, m).noalias() = qp.C[k].lazyProduct(cst(k));
     }
     if (k < N) G.middleCols(k * nu, nu) = qp.D[k];
     for (int j = 0; j < m; ++j) {

@@ -22,6 +22,7 @@ struct CondensingSolver::Workspace {
   const OcpQp* qp = nullptr;
   detail::DataCheck data = detail::DataCheck::kInvalid;
   bool factor_current = false;  ///< the dense solver holds the Cholesky factor of the current H
+  int presolve_iterations = 0;  ///< active-set changes of the presolve not yet reported
 };
 
 CondensingSolver::CondensingSolver(const OcpQpDims& dims, const CondensingSettings& settings)
@@ -45,14 +46,16 @@ void CondensingSolver::prepare(const OcpQp& qp) {
   detail::checkLayout(qp, dims_);
   ws.qp = &qp;
   ws.factor_current = false;
+  ws.presolve_iterations = 0;
   ws.data = detail::checkData(qp);
   if (ws.data != detail::DataCheck::kOk) return;
   ws.condenser.build(qp, &ws.dense);
   if (settings_.presolve_in_prepare) {
     // Factorises H inside the dense solver and moves its active set next to the coming one.
     ws.condenser.applyInitialState(qp, ws.last_x0, &ws.dense);
-    ws.solver.solve(ws.dense, false);
+    ws.solver.solve(ws.dense, DenseQpReuse::kNothing);
     ws.factor_current = ws.solver.status() != QpStatus::kInvalidInput;
+    ws.presolve_iterations = ws.factor_current ? ws.solver.iterations() : 0;
   }
 }
 
@@ -69,11 +72,15 @@ QpStatus CondensingSolver::solve(const Eigen::Ref<const Eigen::VectorXd>& x0, Oc
   const detail::Condenser& cd = ws.condenser;
 
   ws.condenser.applyInitialState(qp, x0, &ws.dense);
-  const QpStatus status = ws.solver.solve(ws.dense, ws.factor_current);
+  // Between prepare() and here only g and the row bounds changed: H, A and, when the active
+  // set is still valid, its factor are reused.
+  const QpStatus status = ws.solver.solve(
+      ws.dense, ws.factor_current ? DenseQpReuse::kHessianAndConstraints : DenseQpReuse::kNothing);
   ws.factor_current = status != QpStatus::kInvalidInput;
   ws.last_x0 = x0;
   sol->status = status;
-  sol->iterations = ws.solver.iterations();
+  sol->iterations = ws.presolve_iterations + ws.solver.iterations();
+  ws.presolve_iterations = 0;
   if (status == QpStatus::kInvalidInput) return status;
 
   // Expansion. Clamping keeps the hard input bounds exact even for an unfinished dual iterate.

@@ -26,6 +26,7 @@ struct Condenser {
   Eigen::MatrixXd Phi;        ///< (N nx) x nx; block k-1 = d x_k / d x0
   Eigen::VectorXd c;          ///< (N nx); block k-1 = x_k at x0 = 0, u = 0
   Eigen::MatrixXd W, Wn;      ///< nx x nu: adjoint of one input column in the Hessian sweep
+  Eigen::MatrixXd Hnu;        ///< nu x nu: one Hessian block (dynamic-size sweep only)
   Eigen::MatrixXd P, Pn;      ///< nx x nx: adjoint of x0 in the gradient sweep
   Eigen::VectorXd p, pn;      ///< nx: adjoint of the constant part
   Eigen::MatrixXd Gx;         ///< nU x nx: gradient in u is g0 + Gx x0

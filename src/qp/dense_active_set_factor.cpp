@@ -64,14 +64,24 @@ void ActiveSetFactor::rotateColumns(int i, int j, double c, double s) {
 }
 
 void ActiveSetFactor::append(Eigen::VectorXd& d) {
-  // Fold d[q..n) into d[q], bottom up; each rotation keeps J₁ (and hence R) untouched.
-  for (int j = n_ - 1; j > q_; --j) {
-    if (d[j] == 0.0) continue;
+  // Fold d[q..n) into d[q], bottom up, each nonzero into the next lower nonzero (or into d[q]);
+  // the rotations only touch columns q..n of J, so J₁ (and hence R) stay untouched. Skipping the
+  // zeros matters: the image of a bound whose row of J is still sparse (the slack variable of a
+  // soft row is uncoupled in H, so its row of L⁻ᵀ has one entry) costs one rotation, not n − q.
+  int j = n_ - 1;
+  while (j > q_) {
+    if (d[j] == 0.0) {
+      --j;
+      continue;
+    }
+    int i = j - 1;
+    while (i > q_ && d[i] == 0.0) --i;
     double c = 0.0;
     double s = 0.0;
-    d[j - 1] = givens(d[j - 1], d[j], c, s);
+    d[i] = givens(d[i], d[j], c, s);
     d[j] = 0.0;
-    rotateColumns(j - 1, j, c, s);
+    rotateColumns(i, j, c, s);
+    j = i;
   }
   R_.col(q_).head(q_ + 1) = d.head(q_ + 1);
   ++q_;

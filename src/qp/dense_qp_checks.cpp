@@ -65,7 +65,7 @@ bool DenseQpSolver::validateHessian(const DenseQp& qp) {
   return true;
 }
 
-bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian) {
+bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian, bool check_constraints) {
   if (!validateSizes(qp) || (check_hessian && !validateHessian(qp))) return false;
   char* msg = message_.data();
   const std::size_t len = message_.size();
@@ -75,7 +75,7 @@ bool DenseQpSolver::validate(const DenseQp& qp, bool check_hessian) {
     std::snprintf(msg, len, "g[%d] = %g is not finite", row, qp.g[row]);
     return false;
   }
-  if ((row = firstNonFinite(qp.A, col)) >= 0) {
+  if (check_constraints && (row = firstNonFinite(qp.A, col)) >= 0) {
     std::snprintf(msg, len, "A(%d,%d) = %g is not finite", row, col, qp.A(row, col));
     return false;
   }

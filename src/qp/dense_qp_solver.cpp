@@ -71,6 +71,7 @@ DenseQpSolver::DenseQpSolver(int nv, int nc, DenseQpSettings s)
 void DenseQpSolver::resetWarmStart() {
   warm_count_ = 0;
   have_prox_centre_ = false;
+  active_factor_current_ = false;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -100,6 +101,25 @@ void DenseQpSolver::normalImage(int index, Side side, Eigen::VectorXd& d) const 
 void DenseQpSolver::prepareConstraints(const DenseQp& qp) {
   At_ = qp.A.transpose();
   for (int i = 0; i < nc_; ++i) row_norm_[i] = At_.col(i).norm();
+  constraints_prepared_ = true;
+}
+
+bool DenseQpSolver::activeSetStillValid(const DenseQp& qp) const {
+  for (int k = 0; k < nv_ + nc_; ++k) {
+    const bool bound = k < nv_;
+    const int i = bound ? k : k - nv_;
+    const double lo = bound ? qp.lb[i] : qp.lbA[i];
+    const double hi = bound ? qp.ub[i] : qp.ubA[i];
+    const Side side = static_cast<Side>(state_[k]);
+    if (lo == hi) {
+      if (side != Side::kEquality && (bound || row_norm_[i] > 0.0)) return false;
+      continue;
+    }
+    if (side == Side::kEquality) return false;
+    if (side == Side::kLower && lo == -kInf) return false;
+    if (side == Side::kUpper && hi == kInf) return false;
+  }
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -134,7 +154,7 @@ void DenseQpSolver::initialiseActiveSet(const DenseQp& qp) {
   };
   // Equalities first: they are never dropped. Dependent ones are skipped here and behave as
   // two-sided inequalities later (an inconsistent one is then reported infeasible).
-  for (int k = 0; k < nv_; ++k) {
+  for (int k = nv_ - 1; k >= 0; --k) {  // decreasing: see finish()
     if (qp.lb[k] == qp.ub[k]) tryAppend(k, Side::kEquality);
   }
   for (int i = 0; i < nc_; ++i) {
@@ -365,15 +385,21 @@ bool DenseQpSolver::prepareHessian(const DenseQp& qp) {
   return validateSizes(qp) && validateHessian(qp) && factorise(qp);
 }
 
-QpStatus DenseQpSolver::solve(const DenseQp& qp, bool hessian_unchanged) {
-  const bool reuse = hessian_unchanged && factor_valid_;
-  if (!validate(qp, !reuse) || (!reuse && !factorise(qp))) {
+QpStatus DenseQpSolver::solve(const DenseQp& qp, DenseQpReuse reuse) {
+  const bool keep_hessian = reuse != DenseQpReuse::kNothing && factor_valid_;
+  const bool keep_constraints =
+      keep_hessian && reuse == DenseQpReuse::kHessianAndConstraints && constraints_prepared_;
+  if (!validate(qp, !keep_hessian, !keep_constraints) || (!keep_hessian && !factorise(qp))) {
     status_ = QpStatus::kInvalidInput;
     return status_;
   }
-  prepareConstraints(qp);
+  if (!keep_constraints) {
+    prepareConstraints(qp);
+    active_factor_current_ = false;  // R = J₁ᵀN belongs to the old normals
+  }
   iterations_ = 0;
   prox_iterations_ = 0;
+  factor_reused_ = false;
 
   for (int i = 0; i < nc_; ++i) {
     const double tol = settings_.primal_tolerance;
@@ -392,7 +418,20 @@ QpStatus DenseQpSolver::solve(const DenseQp& qp, bool hessian_unchanged) {
   } else {
     x_prox_.setZero();
   }
-  initialiseActiveSet(qp);
+  factor_reused_ = keep_constraints && active_factor_current_ &&
+                   factor_reuses_ < kMaxFactorReuses && activeSetStillValid(qp);
+  if (factor_reused_) {
+    // J and R depend only on the Hessian factor and the active normals: only the right-hand
+    // sides of the active constraints moved.
+    for (int j = 0; j < factor_.size(); ++j) {
+      active_rhs_[j] = rhs(qp, active_index_[j], static_cast<Side>(active_side_[j]));
+    }
+    ++factor_reuses_;
+  } else {
+    initialiseActiveSet(qp);
+    factor_reuses_ = 0;
+  }
+  active_factor_current_ = false;  // until finish() says the factor is a valid final one
 
   QpStatus s = QpStatus::kIterationLimit;
   if (rho_ == 0.0) {
@@ -426,14 +465,24 @@ void DenseQpSolver::finish(const DenseQp& qp, QpStatus s) {
   objective_ = 0.5 * x_.dot(work_) + qp.g.dot(x_);
 
   if (s == QpStatus::kSolved || s == QpStatus::kIterationLimit) {
+    // Stored bounds first, by decreasing variable index, then rows, not in the order they
+    // became active. J = L⁻ᵀ is upper triangular, so the image of the bound on the last
+    // variable has a single entry, and each bound appended after it in decreasing order still
+    // has a single one in the free part: every bound costs one rotation (ActiveSetFactor::append)
+    // instead of up to n − q, as long as the rows have not mixed the columns of J yet.
     warm_count_ = 0;
-    for (int j = 0; j < q; ++j) {
-      if (active_side_[j] == static_cast<int>(Side::kEquality)) continue;
-      warm_index_[warm_count_] = active_index_[j];
-      warm_side_[warm_count_] = active_side_[j];
+    for (int j = 0; j < nv_ + nc_; ++j) {
+      const int k = j < nv_ ? nv_ - 1 - j : j;
+      const int side = state_[k];
+      if (side == static_cast<int>(Side::kNone) || side == static_cast<int>(Side::kEquality)) {
+        continue;
+      }
+      warm_index_[warm_count_] = k;
+      warm_side_[warm_count_] = side;
       ++warm_count_;
     }
     have_prox_centre_ = true;
+    active_factor_current_ = true;
     if (s == QpStatus::kSolved) message_[0] = '\0';
   } else {
     resetWarmStart();

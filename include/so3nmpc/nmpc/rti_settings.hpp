@@ -47,7 +47,10 @@ struct RtiResult {
   bool projected = false;        ///< the measured attitude was projected onto SO(3)
   bool clipped = false;          ///< the returned thrusts had to be clipped into their bounds
   int sqp_iterations = 0;        ///< Gauss-Newton iterations completed in this feedback
-  int qp_iterations = 0;         ///< QP solver iterations, summed over them
+  /// QP solver iterations, summed over the SQP iterations: for "condensing" the active-set
+  /// changes (added plus dropped constraints) of the preparation-phase presolve and the feedback
+  /// solve, for "riccati" the interior-point iterations.
+  int qp_iterations = 0;
   double objective = 0.0;        ///< Gauss-Newton model of the cost at the returned iterate
   double max_slack = 0.0;        ///< largest soft-constraint relaxation in the last QP
   int relaxed_rows = 0;          ///< soft rows relaxed in the last QP

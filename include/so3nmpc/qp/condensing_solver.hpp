@@ -8,7 +8,14 @@
 // bounds that are linear in x0. With presolve_in_prepare it also solves the condensed QP once at
 // the previous x0, so the Cholesky factor of the Hessian and a warm active set are ready before
 // the state is measured. solve(x0) then only forms g = g0 + G_x x0 and the shifted row bounds,
-// calls DenseQpSolver::solve(qp, /*hessian_unchanged=*/true) and expands x_k by simulation.
+// calls DenseQpSolver::solve(qp, DenseQpReuse::kHessianAndConstraints) (H, the constraint matrix
+// and, if the presolve's active set is still valid, its factor are reused) and expands x_k by
+// simulation.
+//
+// OcpQpSolution::iterations counts active-set changes (DenseQpSolver::iterations()): those of
+// the presolve in prepare() plus those of solve(), since together they move the active set from
+// the last step's to this one's (the presolve's are reported by the first solve() after
+// prepare() only). With presolve_in_prepare, solve() itself often needs none.
 //
 // Dense layout: variables [u_0 .. u_{N-1}, s_1 .. s_ng] (one slack per general row; the slack of
 // a hard row is fixed to 0 by lb = ub = 0), rows

@@ -18,7 +18,8 @@
 //  * warm start is natural: the previous active set is re-factorised, its equality-constrained
 //    solution computed, constraints with negative multipliers are dropped, and the dual
 //    iteration continues from that dual-feasible point; an unchanged active set costs no
-//    iteration at all.
+//    iteration at all. When only g and the bounds changed (DenseQpReuse::kHessianAndConstraints,
+//    the RTI feedback) the previous factor itself is reused and not even re-factorised.
 // Goldfarb–Idnani needs H ≻ 0. When the Cholesky factorisation of H shows it singular or too
 // ill-conditioned, the solver runs the proximal-point method
 //     x_{k+1} = argmin ½xᵀHx + gᵀx + ρ/2 ‖x − x_k‖²   (same constraints),
@@ -68,6 +69,22 @@ struct DenseQpSettings {
   double symmetry_tolerance = 1e-9;
 };
 
+/// What a caller of DenseQpSolver::solve() promises is unchanged since the previous solve (or
+/// prepareHessian()). A broken promise is not detected: the stale data is used.
+enum class DenseQpReuse {
+  kNothing,  ///< validate and factorise everything
+  /// H unchanged: its Cholesky factor is reused, H is neither validated nor factorised (the RTI
+  /// feedback phase, where H was fixed in the preparation phase).
+  kHessian,
+  /// H and A unchanged, only g and the bounds changed (the RTI feedback of a condensed QP).
+  /// Besides the Cholesky factor, Aᵀ and the row norms are reused, A is not validated, and the
+  /// active-set factor (J, R) the previous solve ended with is reused as it is instead of being
+  /// rebuilt from the warm start, as long as every constraint in it is still present on the same
+  /// side and the equalities are the same (otherwise, and after kMaxFactorReuses reuses in a row,
+  /// the warm start is re-factorised as usual). An unchanged active set then costs O(n·(n + nc)).
+  kHessianAndConstraints,
+};
+
 /// Dense convex QP solver (see the top of this header). Construct once per problem size; solve()
 /// never allocates. Not thread-safe: one instance per thread.
 class DenseQpSolver {
@@ -84,7 +101,21 @@ class DenseQpSolver {
   /// prepareHessian()) is reused and H is neither validated nor factorised, only read for
   /// objective() (the RTI feedback phase, where H was fixed in the preparation phase). Falls
   /// back to factorising if there is no valid factor.
-  QpStatus solve(const DenseQp& qp, bool hessian_unchanged);
+  QpStatus solve(const DenseQp& qp, bool hessian_unchanged) {
+    return solve(qp, hessian_unchanged ? DenseQpReuse::kHessian : DenseQpReuse::kNothing);
+  }
+
+  /// As solve(qp), reusing what `reuse` promises is unchanged (see DenseQpReuse). Falls back to
+  /// factorising whatever has no valid factor yet. Never allocates.
+  QpStatus solve(const DenseQp& qp, DenseQpReuse reuse);
+
+  /// Consecutive solves whose active-set factor was carried over by kHessianAndConstraints
+  /// before it is rebuilt from L⁻ᵀ: each solve's Givens updates add rounding to J and R, so an
+  /// unbounded chain could drift (the RTI refactorises every preparation, a chain of 1).
+  static constexpr int kMaxFactorReuses = 50;
+
+  /// The last solve started from the carried-over active-set factor (kHessianAndConstraints).
+  bool factorReused() const { return factor_reused_; }
 
   /// The RTI preparation phase: validates and factorises qp.H only, so that the following
   /// solve(qp, true) in the feedback phase does no O(n³) work. False if H is unusable (wrong
@@ -106,7 +137,11 @@ class DenseQpSolver {
   const Eigen::VectorXd& yConstraints() const { return y_constraints_; }
   /// ½xᵀHx + gᵀx at x().
   double objective() const { return objective_; }
-  /// Active-set changes (constraints added plus dropped) in the last solve.
+  /// Active-set changes in the last solve: constraints added plus constraints dropped, including
+  /// the warm-start constraints dropped for a negative multiplier before the dual iterations.
+  /// Re-factorising the warm start is not counted, so a warm start whose active set is still
+  /// optimal reports 0 (then the solve was one equality-constrained solve and one feasibility
+  /// scan).
   int iterations() const { return iterations_; }
   /// Proximal-point outer iterations in the last solve (1 when H was positive definite).
   int proxIterations() const { return prox_iterations_; }
@@ -134,7 +169,10 @@ class DenseQpSolver {
 
   bool validateSizes(const DenseQp& qp);
   bool validateHessian(const DenseQp& qp);
-  bool validate(const DenseQp& qp, bool check_hessian);
+  bool validate(const DenseQp& qp, bool check_hessian, bool check_constraints);
+  /// The active set the last solve ended with is still usable for qp: every member present on
+  /// its side, the same equalities (dependent equalities skipped in that solve count as changed).
+  bool activeSetStillValid(const DenseQp& qp) const;
   /// Cholesky of H + ρI into L_, and J0_ = L⁻ᵀ. False (message_ set) if H is not PSD.
   bool factorise(const DenseQp& qp);
   bool choleskyInPlace(double rho, double min_pivot);
@@ -167,6 +205,14 @@ class DenseQpSolver {
   Eigen::MatrixXd J0_;
   double rho_ = 0.0;
   bool factor_valid_ = false;
+  int coupled_ = 0;  // leading block of H that couples variables; the rest of H is diagonal
+
+  bool constraints_prepared_ = false;  // At_ and row_norm_ hold the A of an earlier solve
+  // factor_ and active_* are the final active set of the last kSolved/kIterationLimit solve,
+  // built on the current Hessian factor.
+  bool active_factor_current_ = false;
+  bool factor_reused_ = false;
+  int factor_reuses_ = 0;  // consecutive solves that carried the active-set factor over
 
   detail::ActiveSetFactor factor_;
   Eigen::VectorXi active_index_;  // constraint index at each active position (bounds first: < nv)

@@ -31,8 +31,10 @@ struct AttitudeSweepSettings {
   double rate_fraction = 1.0;
   /// Hover before the attitude is overwritten [s]: the controller is in its steady state.
   double event_time_s = 0.5;
-  /// Simulated time after the event [s].
-  double recovery_window_s = 6.0;
+  /// Simulated time after the event [s]. Long enough to fly back: a recovery can leave the
+  /// vehicle metres off, and the position loop returns at a bounded speed (1.6 m/s) and tilt
+  /// (measured: from rest, every case of a 103-case sweep is back within 10 s, 75 % within 6 s).
+  double recovery_window_s = 10.0;
   /// Success also needs, at the end, |p - hover_W| below this [m] ...
   double final_position_tolerance_m = 1.0;
   /// ... and |v| below this [m/s].

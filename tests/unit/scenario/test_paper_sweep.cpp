@@ -131,7 +131,8 @@ TEST(AttitudeSweepScenario, HoversAtFiveMetresThenSetsTheCase) {
   EXPECT_EQ(sc.events[0].R_WB, k.R_WB);
   EXPECT_EQ(sc.events[0].omega_B, k.omega_B);
   EXPECT_DOUBLE_EQ(sc.metrics.evaluation_start_s, 0.5);
-  EXPECT_DOUBLE_EQ(sc.duration_s, 6.5);
+  EXPECT_DOUBLE_EQ(sc.duration_s, 0.5 + s.recovery_window_s);
+  EXPECT_DOUBLE_EQ(sc.duration_s, 10.5);
   ScenarioOptions o;
   o.duration_s = 2.0;  // the window after the event
   EXPECT_DOUBLE_EQ(attitudeSweepScenario(k, s, o).duration_s, 2.5);
