@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "so3nmpc/control/reference.hpp"
+#include "so3nmpc/control/rotor_drag.hpp"
 #include "so3nmpc/lie/so3.hpp"
 
 namespace so3nmpc {
@@ -58,6 +59,7 @@ std::string validate(const GeometricSettings& s) {
 LeePositionController::LeePositionController(const Vehicle& vehicle, const LeePositionGains& gains)
     : mass_(vehicle.mass()),
       max_thrust_N_(gains.max_thrust_fraction * vehicle.rotorCount() * vehicle.params().f_max_N),
+      drag_per_mass_(gains.rotor_drag_feedforward ? linearRotorDragPerMass(vehicle) : 0.0),
       gains_(gains) {}
 
 void LeePositionController::notifyRotorFailure(int /*rotor*/) { free_heading_ = true; }
@@ -76,7 +78,8 @@ AttitudeTarget LeePositionController::update(const StateEstimate& x, const FlatR
   const Vec3 e_x = x.p_W - ref.p_W;
   const Vec3 e_v = x.v_W - ref.v_W;
   const Vec3 a_cmd =
-      -gains_.k_position_1_s2.cwiseProduct(e_x) - gains_.k_velocity_1_s.cwiseProduct(e_v) + ref.a_W;
+      -gains_.k_position_1_s2.cwiseProduct(e_x) - gains_.k_velocity_1_s.cwiseProduct(e_v) + ref.a_W +
+      rotorDragFeedForward(drag_per_mass_, ref.v_W, x.R_WB.col(2));
   Vec3 T = mass_ * (a_cmd + Vec3(0.0, 0.0, kGravity));
   // Limits, in order: enough vertical thrust, bounded tilt, bounded magnitude.
   T.z() = std::max(T.z(), gains_.min_vertical_thrust_fraction * hover_N);

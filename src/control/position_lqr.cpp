@@ -7,6 +7,7 @@
 
 #include "so3nmpc/control/flatness.hpp"
 #include "so3nmpc/control/lqr.hpp"
+#include "so3nmpc/control/rotor_drag.hpp"
 #include "so3nmpc/lie/so3.hpp"
 
 namespace so3nmpc {
@@ -143,6 +144,7 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
   K_.row(2) = axisLqrGain(s_.z);
   for (int k = 0; k < 3; ++k) integral_limit_(k) = s_.max_integral_accel_m_s2 / K_(k, 0);
   envelope_ = thrustEnvelope(vehicle, s_, rotors_);
+  if (s_.rotor_drag_feedforward) drag_per_mass_ = linearRotorDragPerMass(vehicle);
   if (!(envelope_.max_thrust_N > mass_kg_ * kGravity)) {
     std::ostringstream e;
     e << "position_lqr: thrust_margin " << s_.thrust_margin << " leaves " << envelope_.max_thrust_N
@@ -198,7 +200,9 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
     const double a_xy_max = std::tan(s_.max_feedback_tilt_rad) * vertical;
     if (a_xy > a_xy_max) a_pd.head<2>() *= a_xy_max / a_xy;
   }
-  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_int + a_pd + kGravity * Vec3::UnitZ());
+  // Rotor drag acts in the rotor plane: on the reference velocity's part perpendicular to b3.
+  const Vec3 a_drag = rotorDragFeedForward(drag_per_mass_, ref.v_W, x.R_WB.col(2));
+  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_drag + a_int + a_pd + kGravity * Vec3::UnitZ());
   const Vec3 T_d = envelope_.saturate(T_raw, &sat_vertical_, &sat_horizontal_);
   a_cmd_ = T_d / mass_kg_ - kGravity * Vec3::UnitZ();
 

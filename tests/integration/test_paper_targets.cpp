@@ -69,10 +69,10 @@ TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {
   EXPECT_LE(r.metrics.altitude_loss_m, 1.8);
 }
 
-TEST(PaperTargetsNmpc, SpiralTrackedWithin5cmRms) {
+TEST(PaperTargetsNmpc, SpiralTrackedWithin3cmRms) {
   const Metrics m = fly("spiral", "nmpc").metrics;
   EXPECT_FALSE(m.crashed);
-  EXPECT_LE(m.rms_position_error_m, 0.05);
+  EXPECT_LE(m.rms_position_error_m, 0.03);  // the issue's aim (target 0.05); measured 0.004
   EXPECT_LE(m.rms_heading_error_rad, 0.1);
   EXPECT_EQ(m.command_violations, 0);
 }
@@ -96,9 +96,23 @@ TEST(PaperTargetsNmpc, SquareRotorFailureKeepsPosition) {
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 1)).norm(), 0.3);
 }
 
-// Disabled: the full-cascade sweep recovers 35 of 103 cases (seed 1, `so3nmpc sweep --count
-// 100`); crashes come with large initial yaw rates, most other failures are the 1 m / 6 s
-// end criterion after metres of drift (issue 4 stays open).
+// From rest (no initial rate) every attitude comes back: 20 random ones and the 3 half-turns.
+TEST(PaperTargetsNmpc, AttitudeSweepFromRestAllCasesRecover) {
+  auto c = makeController("nmpc", firefly());
+  AttitudeSweepSettings s;
+  s.random_cases = 20;
+  s.rate_fraction = 0.0;
+  const SweepResult r = runAttitudeSweep(s, {}, firefly(), *c);
+  for (const SweepCaseResult& k : r.cases) {
+    EXPECT_TRUE(k.success) << "case " << k.initial.index << " (" << k.initial.kind
+                           << "): " << k.failure;
+  }
+  EXPECT_DOUBLE_EQ(r.success_rate, 1.0);
+}
+
+// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 56 of 103
+// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 / 0.98 / 0.90 with rates up to 0 / 0.25 /
+// 0.5 of it); the crashes come with large initial yaw rates (issue 4 stays open).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;

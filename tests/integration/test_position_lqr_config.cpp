@@ -37,6 +37,7 @@ void expectSame(const PositionLqrSettings& a, const PositionLqrSettings& b) {
   EXPECT_DOUBLE_EQ(a.max_dt_s, b.max_dt_s);
   EXPECT_DOUBLE_EQ(a.max_position_error_m, b.max_position_error_m);
   EXPECT_NEAR(a.max_feedback_tilt_rad, b.max_feedback_tilt_rad, 1e-12);
+  EXPECT_EQ(a.rotor_drag_feedforward, b.rotor_drag_feedforward);
 }
 
 TEST(PositionLqrConfig, ShippedFileIsTheDefaults) {
@@ -58,6 +59,7 @@ integral_band_m: .inf
 max_dt_s: 0.1
 max_position_error_m: 2
 max_feedback_tilt_deg: 12
+rotor_drag_feedforward: false
 )",
                                                        "inline");
   EXPECT_EQ(s.xy.q_int, 1.0);
@@ -74,6 +76,7 @@ max_feedback_tilt_deg: 12
   EXPECT_EQ(s.max_dt_s, 0.1);
   EXPECT_EQ(s.max_position_error_m, 2.0);
   EXPECT_NEAR(s.max_feedback_tilt_rad, 12 * M_PI / 180, 1e-12);
+  EXPECT_FALSE(s.rotor_drag_feedforward);
   // The weights are what the gains are computed from.
   const Eigen::RowVector3d K = axisLqrGain(s.xy);
   EXPECT_NEAR(K(0), std::sqrt(1.0 / 4.0), 1e-9);  // K_int = sqrt(q_int / r)

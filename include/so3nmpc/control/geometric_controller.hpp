@@ -26,6 +26,9 @@ struct LeePositionGains {
   double min_vertical_thrust_fraction = 0.2;
   /// |T_d| is capped at this fraction of n f_max, leaving room for moments.
   double max_thrust_fraction = 0.9;
+  /// Feed the rotor drag of the reference velocity forward (control/rotor_drag.hpp), as the
+  /// LQR position loop does, so the two cascades compare on equal terms.
+  bool rotor_drag_feedforward = true;
 };
 
 /// Defaults: roll/pitch 15 rad/s with damping 0.8 (faster loops ring against the rotor lag
@@ -60,6 +63,7 @@ class LeePositionController final : public PositionController {
 
  private:
   double mass_, max_thrust_N_;
+  double drag_per_mass_;
   LeePositionGains gains_;
   bool free_heading_ = false;
 };

@@ -57,6 +57,12 @@ struct PositionLqrSettings {
   /// unbounded by it. It keeps a recovery level: a vehicle knocked far off flies back at a
   /// few degrees of tilt instead of at the tilt limit. pi/2 or more: only max_tilt limits it.
   double max_feedback_tilt_rad = 8.0 * M_PI / 180.0;
+  /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with
+  /// c = sum over rotors of rotor_drag_coefficient * w_hover (the vehicle's blade-flapping
+  /// drag, linear in the airspeed perpendicular to b3). Without it the drag of a 1.9 m/s spiral
+  /// (0.37 m/s^2 on the Firefly) is left to the slow integral and the vehicle trails the
+  /// reference by 4 cm. No effect for a vehicle without rotor drag.
+  bool rotor_drag_feedforward = true;
 };
 
 /// Empty if `s` is usable, else a message naming the field and value.
@@ -118,6 +124,7 @@ class PositionLqrController final : public PositionController {
   int rotors_;
   std::array<int, kMaxRotors> opposite_{};
   double f_max_N_;
+  double drag_per_mass_ = 0.0;  ///< c / m of rotor_drag_feedforward [1/s]
   Mat3 K_;
   Vec3 integral_limit_;
   ThrustEnvelope envelope_;

@@ -10,6 +10,7 @@
 
 #include "so3nmpc/control/flatness.hpp"
 #include "so3nmpc/control/position_lqr.hpp"
+#include "so3nmpc/control/rotor_drag.hpp"
 #include "so3nmpc/control/trajectories.hpp"
 #include "so3nmpc/lie/so3.hpp"
 #include "testing/alloc_counter.hpp"
@@ -83,7 +84,9 @@ TEST(PositionLqr, ErrorSignsAndFeedForward) {
 }
 
 TEST(PositionLqr, FlatnessFeedForwardAlongTheSpiral) {
-  PositionLqrController c(firefly());
+  PositionLqrSettings no_drag;
+  no_drag.rotor_drag_feedforward = false;
+  PositionLqrController c(firefly(), no_drag);
   const SpiralReference spiral;
   for (double t = 0.0; t < 10.0; t += 0.5) {
     const FlatReference r = spiral.at(t);
@@ -366,6 +369,33 @@ TEST(PositionLqr, FarFromTheReferenceTheFeedbackIsBounded) {
   ref.a_W = Vec3(3.0, 0, 0);
   t = c.update(state(0.0, Vec3::Zero()), ref);
   EXPECT_NEAR(std::atan2(t.R_d(0, 2), t.R_d(2, 2)), std::atan2(3.0, kGravity), 1e-9);
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// With rotor_drag_feedforward the thrust vector also carries the rotor drag of the reference
+// velocity in the rotor plane: T_d = m (a_ref + (c/m) v_ref,perp + g e3) on the reference.
+TEST(PositionLqr, RotorDragOfTheReferenceVelocityIsFedForward) {
+  const double k = linearRotorDragPerMass(firefly());
+  // n c w_hover / m for the Firefly: 6 x 8.06428e-5 x sqrt(m g / 6 / 6.7e-6) / 1.54.
+  EXPECT_NEAR(k, 6 * 8.06428e-5 * std::sqrt(weight() / 6 / 6.7e-6) / firefly().mass(), 1e-12);
+  EXPECT_GT(k, 0.1);
+  PositionLqrController c(firefly());
+  FlatReference ref = hoverReference(Vec3::Zero());
+  ref.v_W = Vec3(2.0, 0.0, 0.5);  // level attitude: only the horizontal part drags
+  const AttitudeTarget t = c.update(state(0.0, Vec3::Zero(), ref.v_W), ref);
+  const Vec3 T_expected = firefly().mass() * (Vec3(k * 2.0, 0.0, 0.0) + kGravity * Vec3::UnitZ());
+  EXPECT_NEAR(t.thrust_N, T_expected.norm(), 1e-9);
+  EXPECT_LT((t.R_d.col(2) - T_expected.normalized()).norm(), 1e-12);
+  // Off: no drag term.
+  PositionLqrSettings off;
+  off.rotor_drag_feedforward = false;
+  PositionLqrController d(firefly(), off);
+  EXPECT_NEAR(d.update(state(0.0, Vec3::Zero(), ref.v_W), ref).thrust_N, weight(), 1e-9);
 }
 
 }  // namespace
