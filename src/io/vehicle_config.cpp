@@ -15,6 +15,8 @@
 #include <utility>
 #include <vector>
 
+#include "yaml_reader.hpp"
+
 namespace so3nmpc {
 namespace {
 
@@ -41,17 +43,6 @@ const std::vector<std::string> kTopLevelKeys = {
 const std::vector<std::string> kAngleRotorKeys = {"angle_deg", "spin"};
 const std::vector<std::string> kExplicitRotorKeys = {"x_m", "y_m", "z_m", "spin"};
 
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-std::string indexed(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
-std::string listOf(const std::vector<std::string>& keys) {
-  std::string s;
-  for (const std::string& k : keys) s += (s.empty() ? "" : ", ") + k;
-  return s;
-}
 std::string formatNumber(double v) {
   std::ostringstream s;
   s.precision(12);
@@ -59,108 +50,11 @@ std::string formatNumber(double v) {
   return s.str();
 }
 
-/// Renders a node for an error message: the scalar as written, or a flow-style excerpt.
-std::string show(const YAML::Node& n) {
-  if (!n.IsDefined()) return "nothing";
-  if (n.IsNull()) return "an empty value";
-  if (n.IsScalar()) return (n.Tag() == "!" ? "the string '" : "'") + n.Scalar() + "'";
-  YAML::Emitter e;
-  e.SetSeqFormat(YAML::Flow);
-  e.SetMapFormat(YAML::Flow);
-  e << n;
-  std::string s = e.c_str();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return (n.IsSequence() ? "the list " : "the map ") + s;
-}
-
-/// Typed access to one YAML document; every failure becomes a ConfigError that names the
-/// source, the field path, the line and the offending value.
-class Reader {
- public:
-  explicit Reader(std::string source) : source_(std::move(source)) {}
-
-  const std::string& source() const { return source_; }
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& field,
-                         const std::string& problem) const {
-    int line = 0;
-    if (at.IsDefined()) {
-      const YAML::Mark m = at.Mark();
-      if (!m.is_null()) line = m.line + 1;
-    }
-    throw ConfigError(source_, field, problem, line);
-  }
-
-  /// `n` must be a map whose keys are all in `allowed`, each at most once.
-  void checkMap(const YAML::Node& n, const std::string& field,
-                const std::vector<std::string>& allowed) const {
-    if (!n.IsMap()) fail(n, field, "expected a map of keys, got " + show(n));
-    std::set<std::string> seen;
-    for (const auto& kv : n) {
-      if (!kv.first.IsScalar()) fail(kv.first, field, "keys must be plain names");
-      const std::string key = kv.first.Scalar();
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-        fail(kv.first, join(field, key), "unknown key; allowed keys are: " + listOf(allowed));
-      if (!seen.insert(key).second) fail(kv.first, join(field, key), "duplicate key");
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& path,
-                      const std::string& key) const {
-    const YAML::Node c = map[key];
-    if (!c.IsDefined()) fail(map, join(path, key), "missing required key");
-    return c;
-  }
-
-  /// Which of two mutually exclusive keys is given: 0 for `a`, 1 for `b`, -1 for neither
-  /// (an error when `needed`).
-  int oneOf(const YAML::Node& map, const std::string& path, const std::string& a,
-            const std::string& b, bool needed) const {
-    const bool has_a = map[a].IsDefined(), has_b = map[b].IsDefined();
-    if (has_a && has_b)
-      fail(map[b], join(path, b), "give either " + a + " or " + b + ", not both");
-    if (!has_a && !has_b && needed)
-      fail(map, join(path, a), "missing required key (or give " + b + " instead)");
-    return has_a ? 0 : has_b ? 1 : -1;
-  }
-
-  /// A finite number written as a plain (unquoted) YAML scalar.
-  double number(const YAML::Node& n, const std::string& field) const {
-    double v = 0.0;
-    if (!n.IsScalar() || n.Tag() == "!" || !YAML::convert<double>::decode(n, v))
-      fail(n, field, "expected a number, got " + show(n));
-    if (!std::isfinite(v)) fail(n, field, "must be a finite number, got " + show(n));
-    return v;
-  }
-  double positive(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (!(v > 0.0)) fail(n, field, "must be > 0, got " + show(n));
-    return v;
-  }
-  double nonNegative(const YAML::Node& n, const std::string& field) const {
-    const double v = number(n, field);
-    if (!(v >= 0.0)) fail(n, field, "must be >= 0, got " + show(n));
-    return v;
-  }
-  /// The optional non-negative number at map[key], or `fallback` when the key is absent.
-  double optionalNonNegative(const YAML::Node& map, const std::string& key,
-                             double fallback) const {
-    const YAML::Node n = map[key];
-    return n.IsDefined() ? nonNegative(n, key) : fallback;
-  }
-
-  void requireSequence(const YAML::Node& n, const std::string& field, std::size_t len,
-                       const std::string& what) const {
-    if (!n.IsSequence()) fail(n, field, "expected " + what + ", got " + show(n));
-    if (n.size() != len)
-      fail(n, field,
-           "expected " + what + " (" + std::to_string(len) + " entries), got " +
-               std::to_string(n.size()) + " entries");
-  }
-
- private:
-  std::string source_;
-};
+using detail::indexed;
+using detail::join;
+using detail::listOf;
+using detail::Reader;
+using detail::show;
 
 Spin parseSpin(const Reader& rd, const YAML::Node& n, const std::string& field) {
   if (n.IsScalar() && n.Scalar() == "ccw") return Spin::kCcw;
