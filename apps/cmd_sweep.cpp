@@ -2,11 +2,13 @@
 #include "cmd_sweep.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -17,6 +19,38 @@
 #include "so3nmpc/scenario/controller_factory.hpp"
 
 namespace so3nmpc::cli {
+
+namespace {
+
+/// `--case N`: the case as the full sweep flies it (same initial condition, same noise seed),
+/// with its whole log, to look at one failure.
+int runOneCase(const SweepArgs& a, const Vehicle& vehicle, Controller& controller,
+               const std::string& out) {
+  const std::vector<SweepCase> cases =
+      attitudeSweepCases(a.settings, vehicle.params().omega_max_rad_s, a.options.seed);
+  const auto it = std::find_if(cases.begin(), cases.end(),
+                               [&](const SweepCase& c) { return c.index == a.only_case; });
+  if (it == cases.end()) {
+    std::fprintf(stderr, "so3nmpc: error: --case %d: the sweep has cases 0..%zu\n", a.only_case,
+                 cases.size() - 1);
+    return kExitUsage;
+  }
+  ScenarioOptions o = a.options;
+  o.seed = a.options.seed + static_cast<std::uint64_t>(it->index);
+  RunResult run;
+  const SweepCaseResult r = runSweepCase(*it, a.settings, o, vehicle, controller, &run);
+  writeLogCsv(run.log, out + "/log.csv");
+  writeMetricsJson(run, o, out + "/metrics.json");
+  std::printf("%s/%s case %d (%s, tilt %.1f deg, rate [%.2f %.2f %.2f] rad/s): %s, altitude loss "
+              "%.3f m -> %s\n",
+              kAttitudeSweepName, controller.name().c_str(), it->index, it->kind.c_str(),
+              std::acos(std::clamp(it->R_WB(2, 2), -1.0, 1.0)) * 180.0 / M_PI, it->omega_B.x(),
+              it->omega_B.y(), it->omega_B.z(), r.success ? "success" : r.failure.c_str(),
+              r.metrics.altitude_loss_m, out.c_str());
+  return kExitOk;
+}
+
+}  // namespace
 
 int runSweep(const SweepArgs& a) {
   const std::string err = validate(a.settings);
@@ -32,6 +66,8 @@ int runSweep(const SweepArgs& a) {
                  ec.message().c_str());
     return kExitFailure;
   }
+
+  if (a.only_case >= 0) return runOneCase(a, vehicle, *controller, out);
 
   ProgressBar bar(std::string(kAttitudeSweepName) + "/" + a.controller);
   const SweepProgress progress = [&](int done, int total, int failed) {
@@ -82,6 +118,9 @@ Command addSweepCommand(CLI::App& parent) {
                   "Random attitudes (the three exact half-turns come on top)")
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
+  app->add_option("--case", args->only_case,
+                  "Fly only case N (its index in sweep.csv) and write its full log")
+      ->check(CLI::Range(0, 2000000));
   app->add_flag("!--no-half-turns", args->settings.include_half_turns,
                 "Leave out the exact 180 deg cases");
   app->add_option("--rate-fraction", args->settings.rate_fraction,

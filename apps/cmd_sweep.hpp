@@ -16,6 +16,7 @@ struct SweepArgs {
   ScenarioOptions options;
   AttitudeSweepSettings settings;
   ControllerConfigPaths configs;
+  int only_case = -1;  ///< >= 0: fly just this case (its index in sweep.csv) and log it in full
 };
 
 /// Flies the sweep with a progress bar on stderr; writes OUT/metrics.json, OUT/sweep.csv and

@@ -55,6 +55,12 @@
 #     turning_thrust_fraction        -             >= 0                   1.0
 #     inverted_thrust_fraction       -             >= 0                   1.0
 #     yaw_free_while_tilting         bool                                 false
+#     altitude_saving_collective     bool                                 true
+#     saving_acceleration_fraction   -             (0, 2]                 0.6
+#     saving_deceleration_fraction   -             (0, 2]                 0.5
+#     saving_reversal_fraction       -             (0, 2]                 1.0
+#     saving_boost_fraction          -             (0, 2]                 1.0
+#     saving_boost_band_deg          deg           [0, 180]               10
 #     cone_margin                    -             >= 0                   0.1
 #   control_period_s                 s             >= 0 (0 = measured)    0
 # ----------------------------------------------------------------------------------------
@@ -129,6 +135,18 @@ governor:
   # No yaw-rate weight while the tilt is being done: 0.35 m less altitude lost in the flip, but
   # diagonal recoveries lose the heading (see the governor's header).
   yaw_free_while_tilting: false
+  # The collective schedule of the minimum-altitude-loss flip (tools/flip_floor.py): least
+  # collective while the thrust points away from b3_d, most while it points toward it; the tilt
+  # profile in shares of the largest moment about the tilt axis (Firefly roll: 2 l f_max).
+  # Measured on flip_recovery: 2.00 m lost, against 2.69 m with the mid-range schedule above.
+  altitude_saving_collective: true
+  saving_acceleration_fraction: 0.6
+  saving_deceleration_fraction: 0.5
+  # Rotation away from b3_d (a sweep case's initial rate) is stopped with all there is.
+  saving_reversal_fraction: 1.0
+  # The first 10 deg of a half-turn speed up with all there is too (the optimum does, ~80 ms).
+  saving_boost_fraction: 1.0
+  saving_boost_band_deg: 10.0
   cone_margin: 0.1
 
 # 0: measured from the state estimates' time stamps.

@@ -177,19 +177,27 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   const Vec3 e_p = x.p_W - ref.p_W;
   const Vec3 e_v = x.v_W - ref.v_W;
   // Anti-windup: an axis whose command was limited last step does not integrate (xy by the
-  // tilt/norm limit, z by the vertical limits), nor one whose error is outside the band, and the
-  // integral is clamped so its share of the command never exceeds max_integral_accel.
+  // tilt/norm limit or the far-error clip, z by the vertical limits or its error clip), nor
+  // one whose error is outside the band, and the integral is clamped so its share of the
+  // command never exceeds max_integral_accel. The far-error clip counts: flying back from
+  // metres off in y, the x error may sit inside the band for seconds, and an x integral charged
+  // meanwhile (measured: 1.4 m/s^2 after a 2.6 m excursion) throws the vehicle 2 m past the
+  // reference once it is back. Nor while the attitude loop flies a path of its own (a recovery):
+  // the error then is not this loop's to integrate.
   for (int k = 0; k < 3; ++k) {
+    const bool limited = k < 2 ? sat_horizontal_ || far_horizontal_ : sat_vertical_ || far_vertical_;
     const bool frozen =
-        (k < 2 ? sat_horizontal_ : sat_vertical_) || !(std::abs(e_p(k)) <= s_.integral_band_m);
+        limited || !inner_followed_ || !(std::abs(e_p(k)) <= s_.integral_band_m);
     if (!frozen) integral_(k) += e_p(k) * dt;
     integral_(k) = std::clamp(integral_(k), -integral_limit_(k), integral_limit_(k));
   }
   // Far from the reference: fly back at a bounded speed and a bounded tilt (see the settings).
   Vec3 e_p_fb = e_p;
   const double e_xy = e_p.head<2>().norm();
-  if (e_xy > s_.max_position_error_m) e_p_fb.head<2>() *= s_.max_position_error_m / e_xy;
+  far_horizontal_ = e_xy > s_.max_position_error_m;
+  if (far_horizontal_) e_p_fb.head<2>() *= s_.max_position_error_m / e_xy;
   e_p_fb.z() = std::clamp(e_p.z(), -s_.max_position_error_m, s_.max_position_error_m);
+  far_vertical_ = e_p_fb.z() != e_p.z();
   // The bound is on the proportional-derivative part only: the integral (itself clamped) stays
   // free to hold off a steady disturbance, such as wind, larger than the bound.
   const Vec3 a_int = -K_.col(0).cwiseProduct(integral_);
@@ -232,6 +240,8 @@ void PositionLqrController::reset() {
   a_cmd_.setZero();
   have_prev_ = false;
   sat_vertical_ = sat_horizontal_ = false;
+  far_vertical_ = far_horizontal_ = false;
+  inner_followed_ = true;
   failed_rotor_ = -1;
   envelope_.max_thrust_N = rotors_ * f_max_N_ * (1.0 - s_.thrust_margin);
 }

@@ -31,7 +31,8 @@ std::vector<std::string> logColumns(int rotor_count) {
   for (int i = 0; i < rotor_count; ++i) c.push_back("thrust_cmd_" + std::to_string(i) + "_N");
   for (int i = 0; i < rotor_count; ++i) c.push_back("thrust_" + std::to_string(i) + "_N");
   for (const char* s :
-       {"status", "command_valid", "compute_time_us", "qp_iterations", "objective", "max_slack"}) {
+       {"status", "command_valid", "compute_time_us", "qp_iterations", "objective", "max_slack",
+        "governed"}) {
     c.push_back(s);
   }
   return c;
@@ -104,6 +105,7 @@ void writeLogCsv(const RunLog& log, std::ostream& out) {
     w.num(r.qp_iterations);
     w.num(r.objective);
     w.num(r.max_slack);
+    w.num(r.governed ? 1.0 : 0.0);
     w.end();
   }
 }

@@ -113,7 +113,9 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                "tilt_deceleration_fraction", "yaw_acceleration_fraction",
                "yaw_deceleration_fraction", "heading_after_tilt_deg", "rate_fraction",
                "sticky_band_deg", "turning_thrust_fraction", "inverted_thrust_fraction",
-               "cone_margin", "yaw_free_while_tilting"});
+               "cone_margin", "yaw_free_while_tilting", "altitude_saving_collective",
+                "saving_acceleration_fraction", "saving_deceleration_fraction",
+                "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -141,6 +143,18 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->turning_thrust_fraction = rd.number(v, f); });
   ifPresent(n, path, "inverted_thrust_fraction",
             [&](auto& v, auto& f) { s->inverted_thrust_fraction = rd.number(v, f); });
+  ifPresent(n, path, "altitude_saving_collective",
+            [&](auto& v, auto& f) { s->altitude_saving_collective = rd.boolean(v, f); });
+  ifPresent(n, path, "saving_acceleration_fraction",
+            [&](auto& v, auto& f) { s->saving_acceleration_fraction = rd.number(v, f); });
+  ifPresent(n, path, "saving_deceleration_fraction",
+            [&](auto& v, auto& f) { s->saving_deceleration_fraction = rd.number(v, f); });
+  ifPresent(n, path, "saving_reversal_fraction",
+            [&](auto& v, auto& f) { s->saving_reversal_fraction = rd.number(v, f); });
+  ifPresent(n, path, "saving_boost_fraction",
+            [&](auto& v, auto& f) { s->saving_boost_fraction = rd.number(v, f); });
+  ifPresent(n, path, "saving_boost_band_deg",
+            [&](auto& v, auto& f) { s->saving_boost_band_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "yaw_free_while_tilting",
             [&](auto& v, auto& f) { s->yaw_free_while_tilting = rd.boolean(v, f); });
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });

@@ -167,6 +167,9 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       p.free_heading = base_free_heading;
       p.free_yaw_rate = tilting;
       feedForwardThrusts(k, p.thrust_N, &p.u_ss);
+      // The saving schedule's collective is a request the moments come before: ask the thrust
+      // cost for what the allocation delivers, or it pulls against U_ss.
+      if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;
@@ -240,6 +243,7 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   cmd.qp_iterations = info_.rti.qp_iterations;
   cmd.objective = info_.rti.objective;
   cmd.max_slack = info_.rti.max_slack;
+  cmd.governed = info_.governor_engaged;
   cmd.target = tgt;
   return cmd;
 }

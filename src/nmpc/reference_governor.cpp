@@ -16,6 +16,8 @@ namespace {
 /// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
+constexpr double kNever = std::numeric_limits<double>::infinity();  // no boost
+
 }  // namespace
 
 std::string validate(const GovernorSettings& s) {
@@ -50,6 +52,17 @@ std::string validate(const GovernorSettings& s) {
     e << "release_rate_rad_s must be positive, got " << s.release_rate_rad_s;
   } else if (!(std::isfinite(s.inverted_thrust_fraction) && s.inverted_thrust_fraction >= 0.0)) {
     e << "inverted_thrust_fraction must be >= 0, got " << s.inverted_thrust_fraction;
+  } else if (!fraction(s.saving_acceleration_fraction)) {
+    e << "saving_acceleration_fraction must be in (0, 2], got " << s.saving_acceleration_fraction;
+  } else if (!fraction(s.saving_deceleration_fraction)) {
+    e << "saving_deceleration_fraction must be in (0, 2], got " << s.saving_deceleration_fraction;
+  } else if (!fraction(s.saving_reversal_fraction)) {
+    e << "saving_reversal_fraction must be in (0, 2], got " << s.saving_reversal_fraction;
+  } else if (!fraction(s.saving_boost_fraction)) {
+    e << "saving_boost_fraction must be in (0, 2], got " << s.saving_boost_fraction;
+  } else if (!(std::isfinite(s.saving_boost_band_rad) && s.saving_boost_band_rad >= 0.0 &&
+               s.saving_boost_band_rad <= M_PI)) {
+    e << "saving_boost_band_rad must be in [0, pi], got " << s.saving_boost_band_rad;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
   }
@@ -79,6 +92,22 @@ double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, con
   return std::isfinite(lambda) ? std::max(0.0, lambda) : 0.0;
 }
 
+double maxTiltAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
+                           const Vec3& a) {
+  const AllocationMatrix& A = v.allocation();  // rows: thrust, Mx, My, Mz per unit thrust
+  double lo = 0.0, hi = 0.0;
+  for (int i = 0; i < v.rotorCount(); ++i) {
+    const double p = a.x() * A(1, i) + a.y() * A(2, i);
+    hi += p * (p > 0.0 ? f_max(i) : f_min(i));
+    lo += p * (p > 0.0 ? f_min(i) : f_max(i));
+  }
+  // a^T M ranges over [lo, hi]; a turn speeds up with one end and brakes with the other, so
+  // the smaller magnitude bounds both (hexacopter roll: 2 l f_max each way).
+  const double moment = std::max(0.0, std::min(hi, -lo));
+  const double inertia = a.dot(v.inertia() * a);
+  return inertia > 0.0 ? moment / inertia : 0.0;
+}
+
 ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSettings& s,
                                      const Vec3& omega_max_rad_s, double dt_s, int N)
     : vehicle_(&vehicle), settings_(s), omega_max_(omega_max_rad_s), dt_(dt_s), N_(N) {
@@ -105,7 +134,8 @@ void ReferenceGovernor::reset() {
   have_sticky_ = false;
 }
 
-void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double v_cap,
+void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double reverse,
+                                double boost, double boost_above, double v_cap,
                                 std::array<double, GovernedReference::kMaxNodes>* s,
                                 std::array<double, GovernedReference::kMaxNodes>* v) const {
   double pos = 0.0, vel = v0;
@@ -122,7 +152,12 @@ void ReferenceGovernor::profile(double goal, double v0, double accel, double dec
     const double v_des = std::clamp(v_stop, -v_cap, v_cap);
     // Speeding up (away from zero rate) uses accel, slowing down decel.
     const bool speeding_up = std::abs(v_des) > std::abs(vel) && v_des * vel >= 0.0;
-    const double dv_max = (speeding_up ? accel : std::max(accel, decel)) * dt_;
+    const bool away = vel * rem < 0.0;
+    const double dv_max =
+        (away          ? std::max({accel, decel, reverse})
+         : speeding_up ? (std::abs(rem) > boost_above ? std::max(accel, boost) : accel)
+                       : std::max(accel, decel)) *
+        dt_;
     const double next = vel + std::clamp(v_des - vel, -dv_max, dv_max);
     pos += 0.5 * (vel + next) * dt_;
     vel = next;
@@ -198,8 +233,9 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   // Collective for the authority estimate: what node 0 will ask for.
   const double mid = 0.5 * (f_min.sum() + f_max.sum());
   const double T_d = std::max(0.0, target.thrust_N);
-  const double toward = std::min(T_d, settings_.turning_thrust_fraction * mid);
-  const double away = std::min(T_d, settings_.inverted_thrust_fraction * mid);
+  const bool saving = settings_.altitude_saving_collective;
+  const double toward = saving ? T_d : std::min(T_d, settings_.turning_thrust_fraction * mid);
+  const double away = saving ? 0.0 : std::min(T_d, settings_.inverted_thrust_fraction * mid);
   const Vec3 b3d_W = target.R_d.col(2);
   const double cos_release = std::cos(settings_.release_angle_rad);
   // Full collective where the thrust is nearly back on b3_d (measured: waiting for the turn to
@@ -218,10 +254,22 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double avail_y = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
   const double cap_y = settings_.rate_fraction * omega_max_.z();
-  profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
-          settings_.tilt_deceleration_fraction * avail_brake, cap_t, &s_t_, &v_t_);
+  if (saving) {
+    const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
+    // Stopping a reversal with everything is for a tilt still to be done; on the last few
+    // degrees (the heading phase) it makes roll and pitch chatter, which the slow yaw feels.
+    const double reverse =
+        theta_t > settings_.heading_after_tilt_rad ? settings_.saving_reversal_fraction * top : 0.0;
+    profile(theta_t, omega_B.dot(a), settings_.saving_acceleration_fraction * top,
+            settings_.saving_deceleration_fraction * top, reverse, settings_.saving_boost_fraction * top,
+            M_PI - settings_.saving_boost_band_rad, cap_t, &s_t_, &v_t_);
+  } else {
+    profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
+            settings_.tilt_deceleration_fraction * avail_brake, 0.0, 0.0, kNever, cap_t, &s_t_,
+            &v_t_);
+  }
   profile(std::abs(psi), sigma * omega_B.z(), settings_.yaw_acceleration_fraction * avail_y,
-          settings_.yaw_deceleration_fraction * avail_y, cap_y, &s_y_, &v_y_);
+          settings_.yaw_deceleration_fraction * avail_y, 0.0, 0.0, kNever, cap_y, &s_y_, &v_y_);
 
   out->nodes = N_ + 1;
   out->theta_tilt = theta_t;

@@ -124,6 +124,7 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     row.qp_iterations = cmd.qp_iterations;
     row.objective = cmd.objective;
     row.max_slack = cmd.max_slack;
+    row.governed = cmd.governed;
 
     if (crashedState(s) && (options.stop_on_crash || !s.p_W.allFinite())) {
       result.stopped_early = k < updates;

@@ -68,6 +68,12 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.braking_lead_s, h.braking_lead_s));
   EXPECT_TRUE(near(g.inverted_thrust_fraction, h.inverted_thrust_fraction));
   EXPECT_EQ(g.yaw_free_while_tilting, h.yaw_free_while_tilting);
+  EXPECT_EQ(g.altitude_saving_collective, h.altitude_saving_collective);
+  EXPECT_TRUE(near(g.saving_acceleration_fraction, h.saving_acceleration_fraction));
+  EXPECT_TRUE(near(g.saving_deceleration_fraction, h.saving_deceleration_fraction));
+  EXPECT_TRUE(near(g.saving_reversal_fraction, h.saving_reversal_fraction));
+  EXPECT_TRUE(near(g.saving_boost_fraction, h.saving_boost_fraction));
+  EXPECT_TRUE(near(g.saving_boost_band_rad, h.saving_boost_band_rad));
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
 }
 

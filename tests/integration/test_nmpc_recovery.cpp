@@ -225,8 +225,9 @@ TEST(RecoveryInFullPlant, FromExactly180DegreesWithMotorsAndRotorDrag) {
 }
 
 TEST(RecoveryInFullPlant, CascadeRecoversExactFlipsFromFiveMetresWithoutGroundContact) {
-  // What the position loop adds: it sees the vehicle fall and asks for its maximum thrust, which
-  // the governor caps at mid-range while the thrust points away from b3_d.
+  // What the position loop adds: it sees the vehicle fall and asks for its maximum thrust; the
+  // governor asks for the least collective the turn needs while the thrust points away from b3_d
+  // and for that maximum once it points up, and the loop's integrator holds while governed.
   const Vehicle& v = firefly();
   for (const Vec3& axis : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(1, 1, 0)}) {
     CascadeController c(std::make_unique<PositionLqrController>(v),

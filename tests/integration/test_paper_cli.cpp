@@ -97,4 +97,21 @@ TEST_F(PaperCli, RunAttitudeSweepFliesTheSweep) {
   EXPECT_NE(json.find("\"cases\": 1003"), std::string::npos) << json;
 }
 
+// `sweep --case N` flies that case alone, as the full sweep flies it, and logs it in full; a case
+// outside the sweep is a usage error that names the range.
+TEST_F(PaperCli, SweepCaseFliesOneCaseWithItsLog) {
+  const fs::path out = dir_ / "case";
+  const Result r =
+      run("sweep --controller geometric --count 4 --window 1 --case 6 --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("case 6 (random"), std::string::npos) << r.out;
+  // Event at 0.5 s plus the 1 s window, at 200 Hz, both ends (the geometric controller does not
+  // crash in this case, which would end the log early).
+  EXPECT_EQ(countLines(slurp(out / "log.csv")), 1 + 301);
+  EXPECT_NE(slurp(out / "metrics.json").find("\"altitude_loss_m\""), std::string::npos);
+  const Result bad = run("sweep --controller geometric --count 4 --case 7 --out " + out.string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--case 7: the sweep has cases 0..6"), std::string::npos) << bad.err;
+}
+
 }  // namespace

@@ -13,6 +13,10 @@ class PositionController {
   virtual ~PositionController() = default;
   virtual std::string name() const = 0;
   virtual AttitudeTarget update(const StateEstimate& x, const FlatReference& ref) = 0;
+  /// After each step: whether the attitude loop flew the target it was given (false while the
+  /// NMPC's reference governor flies a path of its own). A loop with integral action should not
+  /// integrate an error its command did not act on. Default: ignore.
+  virtual void innerLoopFollowed(bool /*followed*/) {}
   virtual void notifyRotorFailure(int /*rotor*/) {}
   virtual void reset() {}
 };
@@ -37,6 +41,7 @@ class CascadeController final : public Controller {
   RotorCommand update(const StateEstimate& x, const FlatReference& ref) override {
     const AttitudeTarget target = position_->update(x, ref);
     RotorCommand cmd = attitude_->update(x, target);
+    position_->innerLoopFollowed(!cmd.governed);
     cmd.target = target;
     return cmd;
   }

@@ -42,6 +42,9 @@ struct RotorCommand {
   int qp_iterations = 0;
   double objective = 0.0;                    ///< optimiser's cost, 0 for non-optimising laws
   double max_slack = 0.0;                    ///< largest soft-constraint relaxation
+  /// The attitude loop flew an intermediate reference this step (the NMPC's reference
+  /// governor, far from R_d), not the target itself.
+  bool governed = false;
   AttitudeTarget target;                     ///< what the attitude loop was asked for
 };
 

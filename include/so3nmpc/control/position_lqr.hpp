@@ -101,6 +101,8 @@ class PositionLqrController final : public PositionController {
   AttitudeTarget update(const StateEstimate& x, const FlatReference& ref) override;
   /// Frees the heading and lowers the thrust limit to the rotors that remain.
   void notifyRotorFailure(int rotor) override;
+  /// No axis integrates while the attitude loop does not fly this loop's target.
+  void innerLoopFollowed(bool followed) override { inner_followed_ = followed; }
   /// Integrators to zero, failure cleared.
   void reset() override;
 
@@ -134,6 +136,9 @@ class PositionLqrController final : public PositionController {
   double t_prev_ = 0.0;
   bool have_prev_ = false;
   bool sat_vertical_ = false, sat_horizontal_ = false;
+  /// The position error was clipped to max_position_error_m last step (per direction).
+  bool far_vertical_ = false, far_horizontal_ = false;
+  bool inner_followed_ = true;
   int failed_rotor_ = -1;
 };
 

@@ -89,6 +89,28 @@ struct GovernorSettings {
   double inverted_thrust_fraction = 1.0;
   /// The relaxed terminal cone stays this far (in b3^T e3) below the planned terminal attitude.
   double cone_margin = 0.1;
+  /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
+  /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.
+  /// true (altitude-saving): while a node's thrust points away from b3_d it asks for the least
+  /// collective its planned moment needs, while it points toward b3_d for |T_d| (the allocator
+  /// keeps the moment first, so that is the most collective the moment leaves), and the profile
+  /// plans with saving_{ac,de}celeration_fraction of the largest moment the rotors can give about
+  /// the tilt axis. That is the shape of the minimum-altitude-loss flip (tools/flip_floor.py):
+  /// turn on the rotors with the longest lever while upside down, brake with the others at high
+  /// collective once the thrust has a useful vertical component.
+  bool altitude_saving_collective = true;
+  double saving_acceleration_fraction = 0.6;
+  double saving_deceleration_fraction = 0.5;
+  /// ... and the share it stops a rotation away from b3_d with (a sweep case's initial rate):
+  /// every degree turned the wrong way has to be turned back, with the thrust pointing lower.
+  /// Only while the tilt left exceeds heading_after_tilt_rad (on the last degrees it would make
+  /// roll and pitch chatter, and the heading manoeuvre with them).
+  double saving_reversal_fraction = 1.0;
+  /// ... and the share it speeds up with while the tilt left is within saving_boost_band_rad of
+  /// a half-turn: the minimum-altitude-loss flip starts with the largest moment for ~80 ms and
+  /// only then goes over to the long-lever rotors alone (tools/flip_floor.py).
+  double saving_boost_fraction = 1.0;
+  double saving_boost_band_rad = 10.0 * M_PI / 180.0;
   /// While the plan is a tilt larger than heading_after_tilt_rad, the OCP does not weigh the
   /// yaw-rate error: the fastest tilt (one side of rotors at f_max) has a yaw moment, which the
   /// prioritised feed-forward then gives up. Measured: flip_recovery loses 2.33 m instead of
@@ -108,7 +130,9 @@ struct GovernedReference {
   std::array<Vec3, kMaxNodes> omega_ref;  ///< in the reference frame
   /// Angular acceleration of the path over interval k (k < N; 0 at N), for the feed-forward.
   std::array<Vec3, kMaxNodes> alpha_ref;
-  /// Collective thrust to ask for at node k [N] (see the top of this header).
+  /// Collective thrust to ask for at node k [N] (see the top of this header). With the
+  /// altitude-saving schedule it is the request; the allocator of the feed-forward decides what
+  /// the moments leave of it.
   std::array<double, kMaxNodes> thrust;
   /// Tilt still to do after node k [rad].
   std::array<double, kMaxNodes> tilt_left;
@@ -123,6 +147,12 @@ struct GovernedReference {
 /// thrust alone does not fit. Gyroscopic terms are ignored (the path starts from the current rate).
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
                                     double thrust_N, const Vec3& a);
+
+/// The largest angular acceleration [rad/s^2] about body axis `a` (unit) that the rotors' roll/pitch
+/// moments can give inside [f_min, f_max], collective and yaw moment left free: every rotor whose
+/// lever turns about `a` at its upper bound, the others at their lower. Gyroscopic terms ignored.
+double maxTiltAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
+                           const Vec3& a);
 
 class ReferenceGovernor {
  public:
@@ -144,7 +174,9 @@ class ReferenceGovernor {
 
  private:
   /// s_k, v_k of a bang-bang profile to `goal` from rate v0.
-  void profile(double goal, double v0, double accel, double decel, double v_cap,
+  /// While |goal - s| > boost_above, speeding up uses boost instead of accel.
+  void profile(double goal, double v0, double accel, double decel, double reverse, double boost,
+               double boost_above, double v_cap,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
 

@@ -38,6 +38,7 @@ struct LogRow {
   int qp_iterations = 0;
   double objective = 0.0;
   double max_slack = 0.0;
+  bool governed = false;
 };
 
 struct RunLog {

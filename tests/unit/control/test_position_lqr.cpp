@@ -400,3 +400,49 @@ TEST(PositionLqr, RotorDragOfTheReferenceVelocityIsFedForward) {
 
 }  // namespace
 }  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// While the horizontal position error is clipped (far from the reference) neither horizontal axis
+// integrates: an x error inside the integral band while the vehicle is still 3 m off in y would
+// otherwise charge the x integral and throw the vehicle past the reference once it is back. The
+// vertical axis, not clipped, integrates; near the reference x charges as before.
+TEST(PositionLqr, NoHorizontalAxisIntegratesWhileTheErrorIsClipped) {
+  PositionLqrController c(firefly());
+  for (int k = 0; k < 400; ++k) {
+    c.update(state(k * 0.005, Vec3(0.3, 3.0, 0.2)), hoverReference(Vec3::Zero()));
+  }
+  EXPECT_EQ(c.integral().x(), 0.0);
+  EXPECT_NEAR(c.integral().z(), 0.2 * 399 * 0.005, 1e-9);
+  for (int k = 400; k < 600; ++k) {
+    c.update(state(k * 0.005, Vec3(0.3, 0.2, 0.2)), hoverReference(Vec3::Zero()));
+  }
+  EXPECT_NEAR(c.integral().x(), 0.3 * 199 * 0.005, 1e-9);  // the first step back is still frozen
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// While the attitude loop reports that it did not fly this loop's target (the NMPC's governor is
+// flying a recovery path), nothing integrates; once it follows again, integration resumes.
+TEST(PositionLqr, NothingIntegratesWhileTheInnerLoopFliesItsOwnPath) {
+  PositionLqrController c(firefly());
+  c.innerLoopFollowed(false);
+  for (int k = 0; k < 100; ++k) c.update(state(k * 0.005, Vec3(0.3, 0.1, 0.2)), hoverReference(Vec3::Zero()));
+  EXPECT_EQ(c.integral(), Vec3::Zero());
+  c.innerLoopFollowed(true);
+  for (int k = 100; k < 200; ++k) c.update(state(k * 0.005, Vec3(0.3, 0.1, 0.2)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c.integral().x(), 0.3 * 100 * 0.005, 1e-9);
+  c.innerLoopFollowed(false);
+  c.reset();  // reset forgets the flag
+  c.update(state(1.0, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
+  c.update(state(1.005, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(c.integral().x(), 0.3 * 0.005, 1e-12);
+}
+
+}  // namespace
+}  // namespace so3nmpc

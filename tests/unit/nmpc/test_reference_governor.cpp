@@ -171,8 +171,27 @@ TEST(ReferenceGovernor, TiltGoesBeforeHeading) {
   EXPECT_LT(out.omega_ref[kN].z(), 0.0);  // turning back towards heading 0
 }
 
+GovernorSettings midRange() {
+  GovernorSettings s;
+  s.altitude_saving_collective = false;
+  return s;
+}
+
+/// Node 0's collective 0.3 rad from b3_d, turning fast, after a flip engaged the governor with a
+/// 25 deg release angle (so it is within the release angle yet still engaged).
+double thrustWithinWideRelease(GovernorSettings s, const AttitudeTarget& t) {
+  s.release_angle_rad = 25 * kDeg;
+  ReferenceGovernor h = makeGovernor(s);
+  GovernedReference out;
+  EXPECT_TRUE(h.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_TRUE(h.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3(-5.0, 0, 0), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  return out.thrust[0];
+}
+
 TEST(ReferenceGovernor, AsksForMidRangeThrustWhileTheThrustPointsAway) {
-  ReferenceGovernor g = makeGovernor();
+  ReferenceGovernor g = makeGovernor(midRange());
   GovernedReference out;
   AttitudeTarget t = hoverTarget();
   const double hover = t.thrust_N;
@@ -188,16 +207,9 @@ TEST(ReferenceGovernor, AsksForMidRangeThrustWhileTheThrustPointsAway) {
   EXPECT_NEAR(out.thrust[0], mid, 1e-9);
   // Within the release angle (here 25 deg, still engaged because the rate is high): the
   // position loop's thrust, projected.
-  GovernorSettings wide;
-  wide.release_angle_rad = 25 * kDeg;
-  ReferenceGovernor h = makeGovernor(wide);
-  ASSERT_TRUE(h.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
-                     firefly().fMax(), &out));
-  ASSERT_TRUE(h.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3(-5.0, 0, 0), t, firefly().fMin(),
-                     firefly().fMax(), &out));
-  EXPECT_NEAR(out.thrust[0], 2.0 * hover * std::cos(0.3), 1e-9);
+  EXPECT_NEAR(thrustWithinWideRelease(midRange(), t), 2.0 * hover * std::cos(0.3), 1e-9);
   // Upside down with inverted_thrust_fraction: that share of mid-range.
-  GovernorSettings low;
+  GovernorSettings low = midRange();
   low.inverted_thrust_fraction = 0.5;
   ReferenceGovernor l = makeGovernor(low);
   ASSERT_TRUE(l.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
@@ -299,6 +311,79 @@ TEST(ReferenceGovernor, BrakingLeadStartsTheBrakingEarlier) {
   ASSERT_TRUE(b.plan(R, omega, hoverTarget(), firefly().fMin(), firefly().fMax(), &pb));
   EXPECT_LT(pb.omega_ref[kN].norm(), pa.omega_ref[kN].norm() - 0.1);
   EXPECT_GT(pb.tilt_left[kN], pa.tilt_left[kN]);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(MaxTiltAcceleration, IsTheOneSidedMomentOverTheInertia) {
+  const Vehicle& v = firefly();
+  const double l = v.params().rotors[1].position_B.norm(), fmax = v.params().f_max_N;
+  const Mat3& J = v.inertia();
+  // Roll: rotors at +30, +90, +150 deg (levers l/2, l, l/2) at f_max, the others at 0.
+  EXPECT_NEAR(maxTiltAcceleration(v, v.fMin(), v.fMax(), Vec3::UnitX()), 2 * l * fmax / J(0, 0),
+              1e-9);
+  // Pitch: levers l cos 30 on the four rotors off the y axis, two of them at f_max.
+  EXPECT_NEAR(maxTiltAcceleration(v, v.fMin(), v.fMax(), Vec3::UnitY()),
+              2 * l * std::cos(30 * kDeg) * fmax / J(1, 1), 1e-9);
+  // More than the least-norm estimate at any collective (that one keeps yaw neutral).
+  const double mid = 3 * (v.params().f_min_N + v.params().f_max_N);
+  EXPECT_GT(maxTiltAcceleration(v, v.fMin(), v.fMax(), Vec3::UnitX()),
+            availableAngularAcceleration(v, v.fMin(), v.fMax(), mid, Vec3::UnitX()));
+  // A failed rotor (bounds [0, 0]) takes its lever away, in both directions.
+  RotorVec hi = v.fMax();
+  hi(1) = 0.0;  // the +90 deg rotor
+  EXPECT_NEAR(maxTiltAcceleration(v, v.fMin(), hi, Vec3::UnitX()), l * fmax / J(0, 0), 1e-9);
+  EXPECT_NEAR(maxTiltAcceleration(v, v.fMin(), hi, -Vec3::UnitX()), l * fmax / J(0, 0), 1e-9);
+}
+
+// The altitude-saving schedule (the default): upside down it asks for no collective (the
+// feed-forward allocation then gives just what the moment needs), beyond the release angle with
+// the thrust pointing up for the position loop's |T_d|, within it for |T_d| projected.
+TEST(ReferenceGovernor, SavingScheduleAsksForLittleThrustUpsideDownAndForTdOnceItPointsUp) {
+  ASSERT_TRUE(GovernorSettings{}.altitude_saving_collective);
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  AttitudeTarget t = hoverTarget();
+  t.thrust_N = 2.0 * t.thrust_N;
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_EQ(out.thrust[0], 0.0);
+  ASSERT_TRUE(
+      g.plan(so3::exp(Vec3(1.0, 0, 0)), Vec3::Zero(), t, firefly().fMin(), firefly().fMax(), &out));
+  EXPECT_EQ(out.thrust[0], t.thrust_N);
+  EXPECT_NEAR(thrustWithinWideRelease(GovernorSettings{}, t), t.thrust_N * std::cos(0.3), 1e-9);
+}
+
+// The saving profile's accelerations, in shares of the largest moment about the tilt axis:
+// boost in the first band of a half-turn, the acceleration share after it, the reversal share
+// against a rotation away from b3_d.
+TEST(ReferenceGovernor, SavingProfileBoostsThenTurnsAtItsShareAndStopsAReversalWithAll) {
+  const GovernorSettings s;
+  const double top = maxTiltAcceleration(firefly(), firefly().fMin(), firefly().fMax(),
+                                         Vec3::UnitX());
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  GovernedReference out;
+  {
+    ReferenceGovernor g = makeGovernor();
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi, &out));
+    EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_boost_fraction * top, 1e-6 * top);
+  }
+  {
+    ReferenceGovernor g = makeGovernor();
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(-120 * kDeg, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi,
+                       &out));
+    EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_acceleration_fraction * top, 1e-6 * top);
+  }
+  {
+    // Tilted 60 deg about x and turning further away at 6 rad/s.
+    ReferenceGovernor g = makeGovernor();
+    ASSERT_TRUE(
+        g.plan(so3::exp(Vec3(60 * kDeg, 0, 0)), Vec3(6.0, 0, 0), hoverTarget(), lo, hi, &out));
+    EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_reversal_fraction * top, 1e-6 * top);
+    EXPECT_LT(out.alpha_ref[0].x(), 0.0);
+  }
 }
 
 }  // namespace
