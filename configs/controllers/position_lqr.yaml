@@ -22,6 +22,7 @@
 #   max_dt_s                   s                 > 0                0.05
 #   max_position_error_m       m                 > 0 (.inf: none)   1.0
 #   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  8
+#   max_braking_tilt_deg       deg               (0, 90)            30
 #   rotor_drag_feedforward     bool                                 true
 # ----------------------------------------------------------------------------------------
 
@@ -74,6 +75,10 @@ max_dt_s: 0.05
 # flies back level, inside the 10 deg that counts as recovered.
 max_position_error_m: 1.0
 max_feedback_tilt_deg: 8.0
+# ... except while braking a speed above that return speed: the bound then rises towards 30 deg
+# (fully at twice the return speed). A spinning sweep case can throw the vehicle at 10 m/s; at
+# 8 deg it slid 20-30 m before it could turn back, at 30 deg 6-17 m.
+max_braking_tilt_deg: 30.0
 # The rotors' blade-flapping drag (c = sum c_rotor w_hover, linear in the airspeed in the rotor
 # plane) on the reference velocity is fed forward: without it the 1.9 m/s spiral trails the
 # reference by 4 cm (0.37 m/s^2 of drag left to the slow integral).

@@ -57,6 +57,9 @@ std::string validate(const PositionLqrSettings& s) {
     o << "max_position_error_m must be positive, got " << s.max_position_error_m;
   else if (!(std::isfinite(s.max_feedback_tilt_rad) && s.max_feedback_tilt_rad > 0.0))
     o << "max_feedback_tilt_rad must be positive, got " << s.max_feedback_tilt_rad;
+  else if (!(std::isfinite(s.max_braking_tilt_rad) && s.max_braking_tilt_rad > 0.0 &&
+             s.max_braking_tilt_rad < 0.5 * M_PI))
+    o << "max_braking_tilt_rad must be in (0, pi/2), got " << s.max_braking_tilt_rad;
   return o.str();
 }
 
@@ -205,7 +208,16 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   if (s_.max_feedback_tilt_rad < 0.5 * M_PI) {
     const double a_xy = a_pd.head<2>().norm();
     const double vertical = std::max(0.0, ref.a_W.z() + a_int.z() + a_pd.z() + kGravity);
-    const double a_xy_max = std::tan(s_.max_feedback_tilt_rad) * vertical;
+    // Braking a speed above the return speed may tilt more (see the setting).
+    const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+    const double excess =
+        std::isfinite(v_back) && v_back > 0.0
+            ? std::clamp((e_v.head<2>().norm() - v_back) / v_back, 0.0, 1.0)
+            : 0.0;
+    const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
+    const double tan_brake = std::tan(std::max(s_.max_feedback_tilt_rad,
+                                               std::min(s_.max_braking_tilt_rad, 1.5)));
+    const double a_xy_max = (tan_fb + (tan_brake - tan_fb) * excess) * vertical;
     if (a_xy > a_xy_max) a_pd.head<2>() *= a_xy_max / a_xy;
   }
   // Rotor drag acts in the rotor plane: on the reference velocity's part perpendicular to b3.

@@ -41,7 +41,7 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   rd.checkMap(root, "",
               {"xy", "z", "max_tilt_deg", "thrust_margin", "min_thrust_fraction",
                "max_integral_accel_m_s2", "integral_band_m", "max_dt_s", "max_position_error_m",
-               "max_feedback_tilt_deg", "rotor_drag_feedforward"});
+               "max_feedback_tilt_deg", "max_braking_tilt_deg", "rotor_drag_feedforward"});
   ifPresent(root, "", "xy", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.xy); });
   ifPresent(root, "", "z", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.z); });
   ifPresent(root, "", "max_tilt_deg",
@@ -57,12 +57,14 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   ifPresent(root, "", "max_dt_s", [&](auto& v, auto& f) { s.max_dt_s = rd.number(v, f); });
   ifPresent(root, "", "max_position_error_m",
             [&](auto& v, auto& f) { s.max_position_error_m = numberOrInfinity(rd, v, f); });
+  ifPresent(root, "", "max_braking_tilt_deg",
+            [&](auto& v, auto& f) { s.max_braking_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "max_feedback_tilt_deg",
             [&](auto& v, auto& f) { s.max_feedback_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "rotor_drag_feedforward",
             [&](auto& v, auto& f) { s.rotor_drag_feedforward = rd.boolean(v, f); });
   const std::string err = validate(s);
-  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}});
+  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}, {"max_braking_tilt_rad", "max_braking_tilt_deg"}});
   return s;
 }
 

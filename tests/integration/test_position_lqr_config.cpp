@@ -37,6 +37,7 @@ void expectSame(const PositionLqrSettings& a, const PositionLqrSettings& b) {
   EXPECT_DOUBLE_EQ(a.max_dt_s, b.max_dt_s);
   EXPECT_DOUBLE_EQ(a.max_position_error_m, b.max_position_error_m);
   EXPECT_NEAR(a.max_feedback_tilt_rad, b.max_feedback_tilt_rad, 1e-12);
+  EXPECT_NEAR(a.max_braking_tilt_rad, b.max_braking_tilt_rad, 1e-12);
   EXPECT_EQ(a.rotor_drag_feedforward, b.rotor_drag_feedforward);
 }
 

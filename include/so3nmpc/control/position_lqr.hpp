@@ -57,6 +57,11 @@ struct PositionLqrSettings {
   /// unbounded by it. It keeps a recovery level: a vehicle knocked far off flies back at a
   /// few degrees of tilt instead of at the tilt limit. pi/2 or more: only max_tilt limits it.
   double max_feedback_tilt_rad = 8.0 * M_PI / 180.0;
+  /// ... raised towards this [rad] while the horizontal speed error exceeds the return speed
+  /// v_back = K_pos / K_vel x max_position_error_m (fully at 2 v_back): a vehicle thrown at
+  /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at 8 deg, while the return
+  /// flight itself stays level. At most max_tilt_rad; equal to max_feedback_tilt_rad: off.
+  double max_braking_tilt_rad = 30.0 * M_PI / 180.0;
   /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with
   /// c = sum over rotors of rotor_drag_coefficient * w_hover (the vehicle's blade-flapping
   /// drag, linear in the airspeed perpendicular to b3). Without it the drag of a 1.9 m/s spiral

@@ -446,3 +446,37 @@ TEST(PositionLqr, NothingIntegratesWhileTheInnerLoopFliesItsOwnPath) {
 
 }  // namespace
 }  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// Braking a horizontal speed above the return speed may tilt up to max_braking_tilt (fully at
+// twice the return speed); at the return speed the 8 deg bound holds; with the braking tilt equal
+// to the feedback tilt, 8 deg at any speed.
+TEST(PositionLqr, FastVehiclesBrakeWithTheBrakingTilt) {
+  const PositionLqrSettings s;
+  const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
+  const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
+  const auto tilt = [&](const PositionLqrSettings& st, double speed) {
+    PositionLqrController c(firefly(), st);
+    const AttitudeTarget t = c.update(state(0.0, Vec3::Zero(), Vec3(speed, 0, 0)),
+                                      hoverReference(Vec3::Zero()));
+    EXPECT_LT(t.R_d.col(2).x(), 0.0);  // braking: thrust tilted against the motion
+    return std::acos(t.R_d(2, 2));
+  };
+  EXPECT_NEAR(tilt(s, 5.0), s.max_braking_tilt_rad, 1e-9);
+  EXPECT_NEAR(tilt(s, 2.5 * v_back), s.max_braking_tilt_rad, 1e-9);
+  EXPECT_NEAR(tilt(s, v_back), s.max_feedback_tilt_rad, 1e-9);
+  const double mid = tilt(s, 1.5 * v_back);
+  EXPECT_GT(mid, s.max_feedback_tilt_rad + 0.05);
+  EXPECT_LT(mid, s.max_braking_tilt_rad - 0.05);
+  PositionLqrSettings off = s;
+  off.max_braking_tilt_rad = s.max_feedback_tilt_rad;
+  EXPECT_NEAR(tilt(off, 5.0), s.max_feedback_tilt_rad, 1e-9);
+  PositionLqrSettings bad = s;
+  bad.max_braking_tilt_rad = M_PI / 2;
+  EXPECT_NE(validate(bad).find("max_braking_tilt_rad"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace so3nmpc
