@@ -183,7 +183,8 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"engage_angle_rad", "engage_angle_deg"},
                             {"release_angle_rad", "release_angle_deg"},
                             {"heading_after_tilt_rad", "heading_after_tilt_deg"},
-                            {"sticky_band_rad", "sticky_band_deg"}});
+                            {"sticky_band_rad", "sticky_band_deg"},
+                            {"saving_boost_band_rad", "saving_boost_band_deg"}});
   }
   return s;
 }

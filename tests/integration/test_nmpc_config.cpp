@@ -154,6 +154,12 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("test.yaml:2: governor.braking_lead_s: must be >= 0"), std::string::npos) << e;
   e = errorOf("governor:\n  release_angle_deg: 50\n");
   EXPECT_NE(e.find("governor.release_angle_deg"), std::string::npos) << e;
+  e = errorOf("governor:\n  saving_boost_band_deg: 200\n");
+  EXPECT_NE(e.find("test.yaml:2: governor.saving_boost_band_deg"), std::string::npos) << e;
+  e = errorOf("governor:\n  saving_reversal_fraction: 0\n");
+  EXPECT_NE(e.find("test.yaml:2: governor.saving_reversal_fraction: must be in (0, 2]"),
+            std::string::npos)
+      << e;
   e = errorOf("ocp:\n  integrator: {substeps: 0}\n");
   EXPECT_NE(e.find("ocp.integrator"), std::string::npos) << e;
   EXPECT_NE(e.find("substeps"), std::string::npos) << e;

@@ -27,14 +27,16 @@
 // smallest inertia perpendicular to b3 when the heading is free (roll for the Firefly), and keeps
 // that choice (sticky, in the world frame) until the error has left the ambiguous region, so noise
 // cannot make it chatter between directions.
-// While a node's planned thrust axis is more than the release angle from b3_d, the collective
-// asked for there is min(|T_d|, c T_mid) with T_mid = sum (f_min + f_max)/2 (every rotor at
-// mid-range, where the differential thrust for the turn is largest: 1.22 m g for the Firefly) and
-// c = turning_thrust_fraction; within the release angle it is |T_d| b3_ref . b3_d. A position loop
-// that sees the vehicle fall asks for its maximum thrust: upside down that pushes the vehicle
-// down harder, and at any tilt it leaves the rotors little room for the moments that turn and,
-// above all, brake the turn (a turn braked late overshoots the level attitude). This is the
-// time-optimal flip: bang-bang moments at mid collective, full thrust once level.
+// The collective (altitude_saving_collective, the default): while a node's planned thrust axis
+// points away from b3_d (more than 90 deg) it asks for none, so the prioritised feed-forward
+// allocation gives just what the planned moment needs (the long-lever rotors: thrust pointing
+// down pushes the vehicle down); beyond the release angle but pointing up it asks for |T_d|,
+// which the allocation reduces to what the braking moment leaves; within the release angle for
+// |T_d| b3_ref . b3_d. That is the shape of the minimum-altitude-loss flip (tools/flip_floor.py).
+// The older mid-range schedule asks for min(|T_d|, c T_mid) beyond the release angle, with
+// T_mid = sum (f_min + f_max)/2 (where the differential thrust is largest) and
+// c = turning_thrust_fraction: the time-optimal flip, bang-bang moments at mid collective; it
+// loses 0.7 m more altitude in flip_recovery.
 #include <array>
 
 #include "so3nmpc/control/controller.hpp"
