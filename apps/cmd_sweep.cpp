@@ -57,8 +57,18 @@ int runSweep(const SweepArgs& a) {
   if (!err.empty()) throw std::invalid_argument("attitude_sweep: " + err);
   const Vehicle vehicle(loadVehicleOrDefault(a.vehicle));
   const std::unique_ptr<Controller> controller = makeController(a.controller, vehicle, loadControllerConfig(a.configs));
+  // One case goes to a folder of its own by default, so it does not overwrite a whole sweep's.
   const std::string out =
-      a.out.empty() ? std::string("out/") + kAttitudeSweepName + "_" + a.controller : a.out;
+      !a.out.empty()      ? a.out
+      : a.only_case >= 0 ? std::string("out/") + kAttitudeSweepName + "_" + a.controller +
+                               "_case" + std::to_string(a.only_case)
+                         : std::string("out/") + kAttitudeSweepName + "_" + a.controller;
+  const int cases = a.settings.random_cases + (a.settings.include_half_turns ? 3 : 0);
+  if (a.only_case >= cases) {
+    std::fprintf(stderr, "so3nmpc: error: --case %d: the sweep has cases 0..%d\n", a.only_case,
+                 cases - 1);
+    return kExitUsage;
+  }
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
   if (ec) {

@@ -215,8 +215,9 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
             ? std::clamp((e_v.head<2>().norm() - v_back) / v_back, 0.0, 1.0)
             : 0.0;
     const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
-    const double tan_brake = std::tan(std::max(s_.max_feedback_tilt_rad,
-                                               std::min(s_.max_braking_tilt_rad, 1.5)));
+    // Above max_tilt the envelope would cut it anyway.
+    const double tan_brake = std::tan(std::max(
+        s_.max_feedback_tilt_rad, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));
     const double a_xy_max = (tan_fb + (tan_brake - tan_fb) * excess) * vertical;
     if (a_xy > a_xy_max) a_pd.head<2>() *= a_xy_max / a_xy;
   }

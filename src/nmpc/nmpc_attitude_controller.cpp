@@ -226,6 +226,8 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
     solver_.prepare();
   }
   info_.rti = solver_.feedback(x, &u_);
+  // The references this feedback solved with were set (governed or not) by the last call.
+  const bool flew_governed = info_.governor_engaged;
   info_.feedback_time_s = info_.rti.feedback_time_s;
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -243,7 +245,7 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   cmd.qp_iterations = info_.rti.qp_iterations;
   cmd.objective = info_.rti.objective;
   cmd.max_slack = info_.rti.max_slack;
-  cmd.governed = info_.governor_engaged;
+  cmd.governed = flew_governed;
   cmd.target = tgt;
   return cmd;
 }

@@ -16,8 +16,6 @@ namespace {
 /// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
-constexpr double kNever = std::numeric_limits<double>::infinity();  // no boost
-
 }  // namespace
 
 std::string validate(const GovernorSettings& s) {
@@ -135,7 +133,7 @@ void ReferenceGovernor::reset() {
 }
 
 void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double reverse,
-                                double boost, double boost_above, double v_cap,
+                                double boost, double boost_for, double v_cap,
                                 std::array<double, GovernedReference::kMaxNodes>* s,
                                 std::array<double, GovernedReference::kMaxNodes>* v) const {
   double pos = 0.0, vel = v0;
@@ -155,7 +153,7 @@ void ReferenceGovernor::profile(double goal, double v0, double accel, double dec
     const bool away = vel * rem < 0.0;
     const double dv_max =
         (away          ? std::max({accel, decel, reverse})
-         : speeding_up ? (std::abs(rem) > boost_above ? std::max(accel, boost) : accel)
+         : speeding_up ? (std::abs(pos) < boost_for ? std::max(accel, boost) : accel)
                        : std::max(accel, decel)) *
         dt_;
     const double next = vel + std::clamp(v_des - vel, -dv_max, dv_max);
@@ -251,7 +249,12 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double avail_t = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);
   const double avail_brake =
       availableAngularAcceleration(*vehicle_, f_min, f_max, std::min(thrust, toward), a);
-  const double avail_y = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, sigma * e3);
+  // The saving schedule asks for no collective upside down, where the least-norm estimate then
+  // finds no yaw authority at all and the heading profile would hold the spin instead of braking
+  // it: estimate yaw at mid-range there (the allocation gives up yaw first anyway).
+  const double yaw_thrust = saving && thrust < mid ? mid : thrust;
+  const double avail_y =
+      availableAngularAcceleration(*vehicle_, f_min, f_max, yaw_thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
   const double cap_y = settings_.rate_fraction * omega_max_.z();
   if (saving) {
@@ -261,15 +264,16 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     const double reverse =
         theta_t > settings_.heading_after_tilt_rad ? settings_.saving_reversal_fraction * top : 0.0;
     profile(theta_t, omega_B.dot(a), settings_.saving_acceleration_fraction * top,
-            settings_.saving_deceleration_fraction * top, reverse, settings_.saving_boost_fraction * top,
-            M_PI - settings_.saving_boost_band_rad, cap_t, &s_t_, &v_t_);
+            settings_.saving_deceleration_fraction * top, reverse,
+            settings_.saving_boost_fraction * top,
+            theta_t > M_PI - settings_.saving_boost_band_rad ? settings_.saving_boost_band_rad : 0.0,
+            cap_t, &s_t_, &v_t_);
   } else {
     profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
-            settings_.tilt_deceleration_fraction * avail_brake, 0.0, 0.0, kNever, cap_t, &s_t_,
-            &v_t_);
+            settings_.tilt_deceleration_fraction * avail_brake, 0.0, 0.0, 0.0, cap_t, &s_t_, &v_t_);
   }
   profile(std::abs(psi), sigma * omega_B.z(), settings_.yaw_acceleration_fraction * avail_y,
-          settings_.yaw_deceleration_fraction * avail_y, 0.0, 0.0, kNever, cap_y, &s_y_, &v_y_);
+          settings_.yaw_deceleration_fraction * avail_y, 0.0, 0.0, 0.0, cap_y, &s_y_, &v_y_);
 
   out->nodes = N_ + 1;
   out->theta_tilt = theta_t;

@@ -60,7 +60,8 @@ struct PositionLqrSettings {
   /// ... raised towards this [rad] while the horizontal speed error exceeds the return speed
   /// v_back = K_pos / K_vel x max_position_error_m (fully at 2 v_back): a vehicle thrown at
   /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at 8 deg, while the return
-  /// flight itself stays level. At most max_tilt_rad; equal to max_feedback_tilt_rad: off.
+  /// flight itself stays level. In (0, pi/2), used up to max_tilt_rad; at or below
+  /// max_feedback_tilt_rad: off.
   double max_braking_tilt_rad = 30.0 * M_PI / 180.0;
   /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with
   /// c = sum over rotors of rotor_drag_coefficient * w_hover (the vehicle's blade-flapping

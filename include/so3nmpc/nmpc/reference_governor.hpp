@@ -108,9 +108,10 @@ struct GovernorSettings {
   /// Only while the tilt left exceeds heading_after_tilt_rad (on the last degrees it would make
   /// roll and pitch chatter, and the heading manoeuvre with them).
   double saving_reversal_fraction = 1.0;
-  /// ... and the share it speeds up with while the tilt left is within saving_boost_band_rad of
-  /// a half-turn: the minimum-altitude-loss flip starts with the largest moment for ~80 ms and
-  /// only then goes over to the long-lever rotors alone (tools/flip_floor.py).
+  /// ... and the share it speeds up with over the first saving_boost_band_rad of a plan that is
+  /// (nearly) a half-turn (tilt left above pi - saving_boost_band_rad): the minimum-altitude-loss
+  /// flip starts with the largest moment for ~80 ms and only then goes over to the long-lever
+  /// rotors alone (tools/flip_floor.py). A band of 0 turns the boost off.
   double saving_boost_fraction = 1.0;
   double saving_boost_band_rad = 10.0 * M_PI / 180.0;
   /// While the plan is a tilt larger than heading_after_tilt_rad, the OCP does not weigh the
@@ -150,9 +151,13 @@ struct GovernedReference {
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
                                     double thrust_N, const Vec3& a);
 
-/// The largest angular acceleration [rad/s^2] about body axis `a` (unit) that the rotors' roll/pitch
-/// moments can give inside [f_min, f_max], collective and yaw moment left free: every rotor whose
-/// lever turns about `a` at its upper bound, the others at their lower. Gyroscopic terms ignored.
+/// An estimate of the largest angular acceleration [rad/s^2] about body axis `a` (unit) the rotors'
+/// roll/pitch moments can give inside [f_min, f_max], collective and yaw left free: every rotor
+/// whose lever turns about `a` at its upper bound, the others at their lower, the smaller of the
+/// two directions, over a^T J a. Exact about the principal axes of an airframe symmetric about
+/// them (the Firefly's roll and pitch); about other axes it maximises only the moment along `a`
+/// and ignores the part across it, so it is high (about 9 % for the Firefly at 15 deg off roll).
+/// Gyroscopic terms ignored.
 double maxTiltAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
                            const Vec3& a);
 
@@ -176,9 +181,9 @@ class ReferenceGovernor {
 
  private:
   /// s_k, v_k of a bang-bang profile to `goal` from rate v0.
-  /// While |goal - s| > boost_above, speeding up uses boost instead of accel.
+  /// Over the first boost_for [rad] of the path, speeding up uses boost instead of accel.
   void profile(double goal, double v0, double accel, double decel, double reverse, double boost,
-               double boost_above, double v_cap,
+               double boost_for, double v_cap,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
 

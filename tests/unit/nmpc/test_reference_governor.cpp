@@ -6,6 +6,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "so3nmpc/lie/so3.hpp"
@@ -183,11 +184,12 @@ double thrustWithinWideRelease(GovernorSettings s, const AttitudeTarget& t) {
   s.release_angle_rad = 25 * kDeg;
   ReferenceGovernor h = makeGovernor(s);
   GovernedReference out;
-  EXPECT_TRUE(h.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
-                     firefly().fMax(), &out));
-  EXPECT_TRUE(h.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3(-5.0, 0, 0), t, firefly().fMin(),
-                     firefly().fMax(), &out));
-  return out.thrust[0];
+  const bool engaged = h.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                              firefly().fMax(), &out) &&
+                       h.plan(so3::exp(Vec3(0.3, 0, 0)), Vec3(-5.0, 0, 0), t, firefly().fMin(),
+                              firefly().fMax(), &out);
+  EXPECT_TRUE(engaged);
+  return engaged ? out.thrust[0] : std::numeric_limits<double>::quiet_NaN();
 }
 
 TEST(ReferenceGovernor, AsksForMidRangeThrustWhileTheThrustPointsAway) {
@@ -371,6 +373,13 @@ TEST(ReferenceGovernor, SavingProfileBoostsThenTurnsAtItsShareAndStopsAReversalW
     EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_boost_fraction * top, 1e-6 * top);
   }
   {
+    GovernorSettings no_boost;
+    no_boost.saving_boost_band_rad = 0.0;
+    ReferenceGovernor g = makeGovernor(no_boost);
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi, &out));
+    EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_acceleration_fraction * top, 1e-6 * top);
+  }
+  {
     ReferenceGovernor g = makeGovernor();
     ASSERT_TRUE(g.plan(so3::exp(Vec3(-120 * kDeg, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi,
                        &out));
@@ -384,6 +393,22 @@ TEST(ReferenceGovernor, SavingProfileBoostsThenTurnsAtItsShareAndStopsAReversalW
     EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_reversal_fraction * top, 1e-6 * top);
     EXPECT_LT(out.alpha_ref[0].x(), 0.0);
   }
+}
+
+}  // namespace
+
+namespace {
+
+// Upside down the saving schedule asks for no collective; the heading profile must still brake a
+// yaw spin (its authority is estimated at mid-range there, not at zero collective).
+TEST(ReferenceGovernor, SavingScheduleStillBrakesAYawSpinUpsideDown) {
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  const double spin = 3.0;
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3(0, 0, spin), hoverTarget(), firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_NEAR(out.omega_ref[0].z(), spin, 1e-12);
+  EXPECT_LT(std::abs(out.omega_ref[kN].z()), spin - 0.1);
 }
 
 }  // namespace
