@@ -1,9 +1,10 @@
 #!/usr/bin/env python3
 """The least altitude a vehicle can lose recovering from one sweep case: a 3-D reference figure.
 
-    recovery_floor.py [configs/vehicles/firefly.yaml] --quat W X Y Z --omega WX WY WZ
+    recovery_floor.py [configs/vehicles/firefly.yaml] --quat W X Y Z [--omega WX WY WZ]
     recovery_floor.py [vehicle] --sweep-csv out/exp/attitude_sweep/nmpc/sweep.csv --case 5
-        [--duration 2.0] [--dt 0.02] [--iterations 300] [--no-lag] [--start-altitude 5]
+        [--duration 2.0] [--dt 0.02] [--iterations 300] [--max-time 600] [--phase1 60]
+        [--no-lag] [--start-altitude 5] [-v]
 
 Rigid-body model of the vehicle file (docs/conventions.md: world z up, b3 along the thrust),
 started from hover thrust (m g / n per rotor), zero velocity, the given attitude (quaternion
@@ -14,17 +15,21 @@ moments are r_i x f_i b3 plus the drag torque -k_m f (ccw) / +k_m f (cw) about b
 J w_dot = M - w x J w and R <- R exp(w^ h) (Rodrigues) per substep. Only the third row of R
 (e3 in body coordinates) is integrated: it is all the altitude sees, and the update is the same
 rotation. Yaw is free; rotor drag and the horizontal motion are ignored; g = 9.81. SLSQP (SciPy)
-maximises the lowest altitude reached, subject to: at the end of the horizon b3 within 10 deg of
-up, |w| <= 0.5 rad/s and v_z >= 0; Jacobians by batched forward differences. The start is the
-best of a few runs of a simple feedback law (brake the rate, turn b3 up, then thrust against the
-sink). Prints the loss, the end-constraint violation, the solver message and a 0.1 s history.
+maximises the lowest altitude reached (at the command-interval ends), subject to: at the end of
+the horizon b3 within 10 deg of up, |w| <= 0.5 rad/s and v_z >= 0; Jacobians by batched forward
+differences. The start is the best of a few runs of a simple feedback law (brake the rate, turn
+b3 up, then thrust against the sink); if it misses the end conditions (fast spins), a bounded
+least-squares phase first drives the end state to level and at rest. Prints the loss, the
+end-constraint violation (in cos tilt, (rad/s)^2 and m/s), the solver message and a 0.1 s
+history.
 
 The result is a local optimum, hence an upper bound on the true floor: "floor > 5 m" from this
-tool is evidence that a case is physically unrecoverable from a 5 m hover, not a proof; a small
-floor is a proof (the schedule exists). The tool reports the best trajectory it evaluated that
-meets the end constraints (violation < 1e-4) and says whether SLSQP itself converged. Exit 0 if
-the reported trajectory meets the end constraints, 1 otherwise. A large yaw rate may need a
-longer --duration: the drag torque alone can brake only ~7 rad/s^2 on the Firefly. Needs
+tool is evidence that a case is physically unrecoverable from a 5 m hover, not a proof; a floor
+below 5 m is a proof, within this model (the schedule exists). The tool reports the best
+trajectory it evaluated that meets the end constraints (violation < 1e-4) and says honestly
+whether SLSQP converged or was stopped (--iterations, --max-time). Exit 0 if the reported
+trajectory meets the end constraints, 1 otherwise. A large yaw rate needs a longer --duration:
+the drag torque alone brakes only ~7 rad/s^2 on the Firefly (the tool prints the time). Needs
 python3 with numpy, scipy and yaml (Debian: python3-scipy, python3-yaml).
 """
 import argparse
@@ -36,7 +41,7 @@ import time
 
 import numpy as np
 import yaml
-from scipy.optimize import minimize
+from scipy.optimize import least_squares, minimize
 
 G = 9.81
 LEVEL = math.cos(math.radians(10.0))  # end: b3.z >= cos 10 deg
@@ -124,6 +129,11 @@ def main():
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--duration", type=float, default=2.0, help="horizon T [s]")
     ap.add_argument("--dt", type=float, default=0.02, help="command interval [s]")
+    ap.add_argument("--phase1", type=int, default=60,
+                    help="evaluations of the least-squares phase when the start misses the end "
+                    "conditions (0: none)")
+    ap.add_argument("--max-time", type=float, default=600.0,
+                    help="stop SLSQP after this many seconds of run time")
     ap.add_argument("-v", "--verbose", action="store_true", help="progress every 10 iterations")
     ap.add_argument("--start-altitude", type=float, default=5.0, help="hover altitude [m]")
     a = ap.parse_args()
@@ -282,11 +292,11 @@ def main():
             axis = e / en if en > 1e-6 else (axis0 if u[2] < 0 else np.zeros(3))
             # bang-bang limited, and slow enough that turning it with the yaw rate is possible
             wdes = axis * min(kp * ang, math.sqrt(2.0 * frac * alpha_max * ang),
-                              frac * alpha_max / max(abs(wk[2]), 1e-3))
+                              frac * alpha_max / max(abs(wk[2]), 1e-3) if gyro else np.inf)
             # wdes turns with the body (d/dt wdes = -w x wdes in body axes): feed it forward
             if gyro:
                 M = J @ (kd * (wdes - wk) - np.cross(wk, wdes)) + np.cross(wk, J @ wk)
-            else:  # angular momentum damping only: the gyroscopic term just turns J w
+            else:  # drive the angular momentum (d/dt of R J w is R M: no gyroscopic term)
                 M = kd * (J @ (wdes - wk))
             M = np.clip(M, -Mmax, Mmax)
             if u[2] > 0.2:
@@ -323,7 +333,6 @@ def main():
           f"end violation {violation(fin0):.2e} ({time.time() - t0:.1f} s)")
     sys.stdout.flush()
 
-    # ---------------------------------------------------------------- optimisation
     memo_v, memo_j = {}, {}
     feas = {"z": -np.inf, "v": None}
 
@@ -337,6 +346,35 @@ def main():
                 feas["z"], feas["v"] = min(0.0, zs.min()), v.copy()
         return memo_v[key]
 
+    # ---------------------------------------------------------------- phase 1
+    # From a start that misses the end conditions (fast spins), SLSQP tends to wander; first
+    # drive the end state to level and at rest by bounded least squares (a little weight on
+    # the altitude keeps the loss sensible), then maximise the lowest altitude from there.
+    def residual(fin, zs):
+        return np.concatenate([[4.0 * (1.0 - fin[0])], fin[1:4], [min(fin[4], 0.0)],
+                               0.05 * np.minimum(zs, 0.0)])
+
+    def residual_jac(u):
+        zs, fin, dz, dfin = sim_jac(u.reshape(N, n))
+        dvz = dfin[4] if fin[4] < 0.0 else np.zeros(nv)
+        return np.vstack([-4.0 * dfin[0], dfin[1:4], dvz,
+                          0.05 * np.where((zs < 0.0)[:, None], dz, 0.0)])
+
+    if violation(fin0) > TOL and a.phase1 > 0:
+        t1 = time.time()
+        ls = least_squares(lambda u: residual(*value(np.append(u, 0.0))[::-1]),
+                           U0.ravel(), jac=residual_jac, bounds=(fmin, fmax), method="trf",
+                           max_nfev=a.phase1)
+        U1 = np.clip(ls.x.reshape(N, n), fmin, fmax)
+        zs1, fin1, _ = sim_one(U1)
+        print(f"phase 1 (least squares to the end conditions, {ls.nfev} evaluations, "
+              f"{time.time() - t1:.0f} s): loss {-min(0.0, zs1.min()):.3f} m, end violation "
+              f"{violation(fin1):.2e} (tilt {math.degrees(math.acos(max(-1.0, min(1.0, fin1[0])))):.1f} deg,"
+              f" omega {np.round(fin1[1:4], 2)} rad/s, vz {fin1[4]:.2f} m/s)", flush=True)
+        if violation(fin1) < violation(fin0):
+            U0, zs0, fin0 = U1, zs1, fin1
+
+    # ---------------------------------------------------------------- optimisation
     def jac(v):
         key = v.tobytes()
         if key not in memo_j:
@@ -355,17 +393,28 @@ def main():
     t1 = time.time()
     it = [0]
 
+    class TimeUp(Exception):
+        def __init__(self, v):
+            self.res = argparse.Namespace(x=v, success=False, status=-1, nit=it[0],
+                                          message=f"stopped at the time limit ({a.max_time:g} s)")
+
     def progress(v):
         it[0] += 1
+        if time.time() - t0 > a.max_time:
+            raise TimeUp(v.copy())
         if a.verbose and it[0] % 10 == 0:
             zs, fin = value(v)
             print(f"  iteration {it[0]}: loss {-min(0.0, zs.min()):.3f} m, end violation "
                   f"{violation(fin):.2e}, best feasible loss {-feas['z']:.3f} m "
                   f"({time.time() - t1:.0f} s)", flush=True)
 
-    res = minimize(lambda v: -v[-1], v0, jac=lambda v: -np.eye(1, nv + 1, nv).ravel(),
-                   method="SLSQP", bounds=[(fmin, fmax)] * nv + [(-100.0, 0.0)],
-                   constraints=cons, callback=progress, options={"maxiter": a.iterations, "ftol": 1e-8})
+    try:
+        res = minimize(lambda v: -v[-1], v0, jac=lambda v: -np.eye(1, nv + 1, nv).ravel(),
+                       method="SLSQP", bounds=[(fmin, fmax)] * nv + [(-100.0, 0.0)],
+                       constraints=cons, callback=progress,
+                       options={"maxiter": a.iterations, "ftol": 1e-8})
+    except TimeUp as e:
+        res = e.res
     t_opt = time.time() - t1
     zs_r, fin_r = value(res.x)
     viol_r = violation(fin_r)
@@ -390,6 +439,9 @@ def main():
     if row is not None and "altitude_loss_m" in row:
         print(f"  controller in the sweep: success {row.get('success')}, altitude loss "
               f"{row['altitude_loss_m']} m")
+    t_yaw = J[2, 2] * abs(w0[2]) / Mmax[2]
+    print(f"  the yaw rate alone needs {t_yaw:.2f} s of full drag torque to stop (gyroscopic "
+          f"coupling aside)" + (": consider a longer --duration" if t_yaw > 0.6 * N * dt else ""))
     lag = "no lag" if a.no_lag else f"lag {tu * 1e3:.1f} / {td * 1e3:.1f} ms"
     print(f"  model: {lag}, horizon {N * dt:.2f} s, commands every {dt * 1e3:.0f} ms, "
           f"{h * 1e3:.1f} ms substeps")
@@ -402,13 +454,16 @@ def main():
           f"violation {viol_r:.2e}")
     ok = viol < TOL
     if ok:
-        floor = a.start_altitude - loss
-        verdict = ("recoverable" if floor > 0 else "NOT recoverable by this schedule")
-        print(f"  end constraints met: {verdict} from {a.start_altitude:g} m (lowest point "
-              f"{floor:.2f} m above the start's ground); an upper bound on the true floor"
-              + ("" if res.success else ", SLSQP not converged"))
+        if loss < a.start_altitude:
+            verdict = (f"recoverable from {a.start_altitude:g} m ({a.start_altitude - loss:.2f} m "
+                       "to spare): this schedule proves it")
+        else:
+            verdict = (f"this schedule would hit the ground from {a.start_altitude:g} m; a local "
+                       "optimum, so evidence (not proof) that the case is unrecoverable")
+        print(f"  end constraints met: {verdict}"
+              + ("" if res.success else "; SLSQP not converged, the floor may be lower"))
     else:
-        print("  end constraints NOT met: no recovery found, the loss above means nothing")
+        print("  end constraints NOT met: no recovery found, the loss above is not a floor")
     print(" t [s]   z [m]  vz [m/s]  tilt [deg]  |w| [rad/s]  T_cmd [N]")
     every = max(1, int(round(0.1 / dt)))
     for k, (t, z, vz, sz, wn, T, _) in enumerate(hist):

@@ -138,7 +138,7 @@ governor:
   # The collective schedule of the minimum-altitude-loss flip (tools/flip_floor.py): least
   # collective while the thrust points away from b3_d, most while it points toward it; the tilt
   # profile in shares of the largest moment about the tilt axis (Firefly roll: 2 l f_max).
-  # Measured on flip_recovery: 2.00 m lost, against 2.69 m with the mid-range schedule above.
+  # Measured on flip_recovery: 2.01 m lost, against 2.69 m with the mid-range schedule above.
   altitude_saving_collective: true
   saving_acceleration_fraction: 0.6
   saving_deceleration_fraction: 0.5

@@ -54,7 +54,7 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   EXPECT_FALSE(m.crashed);
   EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
   EXPECT_EQ(m.command_violations, 0);
-  // Not yet the paper's 1.8 m (see the disabled test below); measured 2.00 m with the
+  // Not yet the paper's 1.8 m (see the disabled test below); measured 2.01 m with the
   // altitude-saving collective (2.69 m with the mid-range one, 3.7-5 m with the first governor).
   // The floor of this plant (motor lag) is 1.74 m (tools/flip_floor.py).
   EXPECT_LE(m.altitude_loss_m, 2.1);
@@ -63,9 +63,9 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 2.5);
 }
 
-// Disabled: the cascade loses 2.00 m, not yet the paper's 1.8 m, 0.06 m above the 1.74 m floor
-// of a minimum-altitude-loss trajectory optimisation of this plant (issue 4 stays open;
-// docs/experiments.md says where the 0.26 m go).
+// Disabled: the cascade loses 2.01 m, not yet the paper's 1.8 m, which is 0.06 m above the
+// 1.74 m floor a minimum-altitude-loss trajectory optimisation finds for this plant (issue 4
+// stays open; docs/formulation.md, section 5, says where the 0.27 m go).
 TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {
   const RunResult r = fly("flip_recovery", "nmpc");
   EXPECT_LE(r.metrics.altitude_loss_m, 1.8);
