@@ -3,7 +3,8 @@
 // noise passed through, determinism for a seed, crash handling.
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <time.h>
+
 #include <cmath>
 #include <vector>
 
@@ -124,8 +125,15 @@ TEST(Runner, ComputeTimeIsMeasured) {
    public:
     std::string name() const override { return "slow"; }
     RotorCommand update(const StateEstimate&, const FlatReference&) override {
-      const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(200);
-      while (std::chrono::steady_clock::now() < until) {
+      // Spin for 200 us of this thread's CPU time, the clock the runner measures with: spinning
+      // on the wall clock counts less whenever the scheduler preempts the thread (seen in CI).
+      const auto cpu_us = [] {
+        timespec t{};
+        clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+        return t.tv_sec * 1e6 + t.tv_nsec * 1e-3;
+      };
+      const double until = cpu_us() + 200.0;
+      while (cpu_us() < until) {
       }
       RotorCommand c;
       c.thrust_N = RotorVec::Constant(6, 2.5);
