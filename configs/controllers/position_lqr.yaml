@@ -23,6 +23,8 @@
 #   max_position_error_m       m                 > 0 (.inf: none)   1.0
 #   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  8
 #   max_braking_tilt_deg       deg               (0, 90)            30
+#   return_speed_m_s           m/s               >= 0               4.0
+#   return_gain_per_s          1/s               > 0                3.0
 #   rotor_drag_feedforward     bool                                 true
 # ----------------------------------------------------------------------------------------
 
@@ -79,6 +81,14 @@ max_feedback_tilt_deg: 8.0
 # (fully at twice the return speed). A spinning sweep case can throw the vehicle at 10 m/s; at
 # 8 deg it slid 20-30 m before it could turn back, at 30 deg 6-17 m.
 max_braking_tilt_deg: 30.0
+# Beyond the clip radius the flight back cruises: it tracks a speed toward the reference that
+# rises from the 1.6 m/s return speed by what half the feedback tilt's acceleration can brake
+# before the clip radius, up to 4 m/s, with a velocity gain of 3/s (blended into the LQR's over
+# the first metre) so the thrust turns slowly enough for a recovery to stay 'at rest'. A sweep
+# case thrown 15-24 m off no longer crawls home at 1.6 m/s (103-case sweep: 72 -> 77 home within
+# 10 s). return_speed_m_s at or below 1.6: the plain clipped law.
+return_speed_m_s: 4.0
+return_gain_per_s: 3.0
 # The rotors' blade-flapping drag (c = sum c_rotor w_hover, linear in the airspeed in the rotor
 # plane) on the reference velocity is fed forward: without it the 1.9 m/s spiral trails the
 # reference by 4 cm (0.37 m/s^2 of drag left to the slow integral).

@@ -60,6 +60,10 @@ std::string validate(const PositionLqrSettings& s) {
   else if (!(std::isfinite(s.max_braking_tilt_rad) && s.max_braking_tilt_rad > 0.0 &&
              s.max_braking_tilt_rad < 0.5 * M_PI))
     o << "max_braking_tilt_rad must be in (0, pi/2), got " << s.max_braking_tilt_rad;
+  else if (!(std::isfinite(s.return_speed_m_s) && s.return_speed_m_s >= 0.0))
+    o << "return_speed_m_s must be finite and >= 0, got " << s.return_speed_m_s;
+  else if (!(std::isfinite(s.return_gain_per_s) && s.return_gain_per_s > 0.0))
+    o << "return_gain_per_s must be positive, got " << s.return_gain_per_s;
   return o.str();
 }
 
@@ -205,16 +209,49 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   // free to hold off a steady disturbance, such as wind, larger than the bound.
   const Vec3 a_int = -K_.col(0).cwiseProduct(integral_);
   Vec3 a_pd = -(K_.col(1).cwiseProduct(e_p_fb) + K_.col(2).cwiseProduct(e_v));
+  // The clipped law is velocity tracking of v_back toward the reference; beyond the clip
+  // radius track a faster speed that can still be braked at the feedback tilt (a margin for
+  // the velocity loop's lag) so as to reach the clip radius at v_back.
+  const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+  const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
+  Eigen::Vector2d v_target = Eigen::Vector2d::Zero();
+  const bool cruise = far_horizontal_ && std::isfinite(v_back) && s_.return_speed_m_s > v_back;
+  if (cruise) {
+    // Half of what the feedback tilt gives: a margin for the cruise loop's lag.
+    const double a_brake = 0.5 * kGravity * std::min(tan_fb, 1.0);
+    const double beyond = e_xy - s_.max_position_error_m;
+    const double ramp = std::sqrt(v_back * v_back + 2.0 * a_brake * beyond);
+    const double speed = std::min(s_.return_speed_m_s, ramp);
+    const Eigen::Vector2d u = -e_p.head<2>() / e_xy;
+    v_target = speed * u;
+    // On the ramp the target slows as the vehicle closes in: feed that forward, or the loop
+    // trails it by a / gain and comes in too fast. Faded in over the first 0.5 m/s below the
+    // cruise speed and, like the gain, blended into the clipped law (which has none) over the
+    // first clip radius beyond it: the cruise law then meets the clipped law without a step.
+    const double w = std::min(1.0, beyond / s_.max_position_error_m);
+    const double closing = e_v.head<2>().dot(u);
+    const double fade = w * std::clamp((s_.return_speed_m_s - ramp) / 0.5, 0.0, 1.0);
+    const Eigen::Vector2d a_ff = -fade * a_brake * closing / ramp * u;
+    const double gain = K_(0, 2) + (std::min(s_.return_gain_per_s, K_(0, 2)) - K_(0, 2)) * w;
+    a_pd.head<2>() = a_ff - gain * (e_v.head<2>() - v_target);
+  }
   if (s_.max_feedback_tilt_rad < 0.5 * M_PI) {
     const double a_xy = a_pd.head<2>().norm();
     const double vertical = std::max(0.0, ref.a_W.z() + a_int.z() + a_pd.z() + kGravity);
-    // Braking a speed above the return speed may tilt more (see the setting).
-    const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
-    const double excess =
-        std::isfinite(v_back) && v_back > 0.0
-            ? std::clamp((e_v.head<2>().norm() - v_back) / v_back, 0.0, 1.0)
-            : 0.0;
-    const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
+    // Braking a speed above the return speed may tilt more (see the setting). Cruising back,
+    // only what is too fast toward the reference, away from it or sideways counts.
+    double speed_error = e_v.head<2>().norm();
+    if (cruise) {
+      const Eigen::Vector2d u = v_target.normalized();
+      const double toward = e_v.head<2>().dot(u);
+      const double sideways = (e_v.head<2>() - toward * u).norm();
+      const double too_fast = std::max(0.0, toward - v_target.norm());
+      const double away = std::max(0.0, -toward);
+      speed_error = std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
+    }
+    const double excess = std::isfinite(v_back) && v_back > 0.0
+                              ? std::clamp((speed_error - v_back) / v_back, 0.0, 1.0)
+                              : 0.0;
     // Above max_tilt the envelope would cut it anyway.
     const double tan_brake = std::tan(std::max(
         s_.max_feedback_tilt_rad, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));

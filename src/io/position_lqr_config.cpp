@@ -41,7 +41,8 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   rd.checkMap(root, "",
               {"xy", "z", "max_tilt_deg", "thrust_margin", "min_thrust_fraction",
                "max_integral_accel_m_s2", "integral_band_m", "max_dt_s", "max_position_error_m",
-               "max_feedback_tilt_deg", "max_braking_tilt_deg", "rotor_drag_feedforward"});
+               "max_feedback_tilt_deg", "max_braking_tilt_deg", "return_speed_m_s",
+               "return_gain_per_s", "rotor_drag_feedforward"});
   ifPresent(root, "", "xy", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.xy); });
   ifPresent(root, "", "z", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.z); });
   ifPresent(root, "", "max_tilt_deg",
@@ -59,6 +60,10 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
             [&](auto& v, auto& f) { s.max_position_error_m = numberOrInfinity(rd, v, f); });
   ifPresent(root, "", "max_braking_tilt_deg",
             [&](auto& v, auto& f) { s.max_braking_tilt_rad = rd.number(v, f) * kDeg; });
+  ifPresent(root, "", "return_speed_m_s",
+            [&](auto& v, auto& f) { s.return_speed_m_s = rd.number(v, f); });
+  ifPresent(root, "", "return_gain_per_s",
+            [&](auto& v, auto& f) { s.return_gain_per_s = rd.number(v, f); });
   ifPresent(root, "", "max_feedback_tilt_deg",
             [&](auto& v, auto& f) { s.max_feedback_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "rotor_drag_feedforward",

@@ -10,7 +10,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "so3nmpc/scenario/controller_factory.hpp"
 #include "so3nmpc/scenario/registry.hpp"
@@ -112,9 +114,29 @@ TEST(PaperTargetsNmpc, AttitudeSweepFromRestAllCasesRecover) {
   EXPECT_DOUBLE_EQ(r.success_rate, 1.0);
 }
 
-// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 56 of 103
-// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 / 0.98 / 0.90 with rates up to 0 / 0.25 /
-// 0.5 of it); the crashes come with large initial yaw rates (issue 4 stays open).
+// Thrown 11-12 m off by a spinning start (cases 25 and 84 of `so3nmpc sweep --count 100`,
+// seed 1), the vehicle is home within the 10 s window: the position loop's cruise back
+// (return_speed_m_s). At the plain clipped law's 1.6 m/s both were still 1.8-2.2 m out.
+TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
+  auto c = makeController("nmpc", firefly());
+  AttitudeSweepSettings s;
+  s.random_cases = 100;
+  const std::vector<SweepCase> cases =
+      attitudeSweepCases(s, firefly().params().omega_max_rad_s, 1);
+  for (const int i : {25, 84}) {
+    c->reset();
+    ScenarioOptions o;
+    o.seed = 1 + static_cast<std::uint64_t>(i);
+    const SweepCaseResult r =
+        runSweepCase(cases[static_cast<std::size_t>(i)], s, o, firefly(), *c);
+    EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
+    EXPECT_GT(r.metrics.max_position_error_m, 8.0) << "case " << i << " is no longer a far one";
+  }
+}
+
+// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 77 of 103
+// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); 21 crash,
+// all with a large tilt and a fast initial yaw (issue 4 stays open).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;

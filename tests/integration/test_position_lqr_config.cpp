@@ -38,6 +38,8 @@ void expectSame(const PositionLqrSettings& a, const PositionLqrSettings& b) {
   EXPECT_DOUBLE_EQ(a.max_position_error_m, b.max_position_error_m);
   EXPECT_NEAR(a.max_feedback_tilt_rad, b.max_feedback_tilt_rad, 1e-12);
   EXPECT_NEAR(a.max_braking_tilt_rad, b.max_braking_tilt_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(a.return_speed_m_s, b.return_speed_m_s);
+  EXPECT_DOUBLE_EQ(a.return_gain_per_s, b.return_gain_per_s);
   EXPECT_EQ(a.rotor_drag_feedforward, b.rotor_drag_feedforward);
 }
 
@@ -60,6 +62,8 @@ integral_band_m: .inf
 max_dt_s: 0.1
 max_position_error_m: 2
 max_feedback_tilt_deg: 12
+return_speed_m_s: 2.5
+return_gain_per_s: 1.5
 rotor_drag_feedforward: false
 )",
                                                        "inline");
@@ -77,6 +81,8 @@ rotor_drag_feedforward: false
   EXPECT_EQ(s.max_dt_s, 0.1);
   EXPECT_EQ(s.max_position_error_m, 2.0);
   EXPECT_NEAR(s.max_feedback_tilt_rad, 12 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.return_speed_m_s, 2.5);
+  EXPECT_EQ(s.return_gain_per_s, 1.5);
   EXPECT_FALSE(s.rotor_drag_feedforward);
   // The weights are what the gains are computed from.
   const Eigen::RowVector3d K = axisLqrGain(s.xy);
@@ -98,6 +104,11 @@ TEST(PositionLqrConfig, BadInputNamesFieldValueAndLine) {
       << e;
   e = errorOf("max_position_error_m: -1\n");
   EXPECT_NE(e.find("max_position_error_m: must be positive"), std::string::npos) << e;
+  e = errorOf("return_speed_m_s: -2\n");
+  EXPECT_NE(e.find("test.yaml:1: return_speed_m_s: must be finite and >= 0, got -2"),
+            std::string::npos) << e;
+  e = errorOf("return_gain_per_s: 0\n");
+  EXPECT_NE(e.find("test.yaml:1: return_gain_per_s: must be positive"), std::string::npos) << e;
   e = errorOf("xy: [1, 2\n");
   EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
   EXPECT_THROW(loadPositionLqrConfig("/nonexistent/position_lqr.yaml"), ConfigError);

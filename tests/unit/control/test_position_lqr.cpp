@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -354,11 +355,13 @@ TEST(PositionLqr, FarFromTheReferenceTheFeedbackIsBounded) {
   c.reset();
   c.update(state(0.0, Vec3(0, 0, -3.0)), hoverReference(Vec3::Zero()));
   EXPECT_NEAR(c.lastAcceleration().z(), K(2, 1) * s.max_position_error_m, 1e-9);
-  // Flying back at K_pos / K_vel x 1 m: no horizontal acceleration asked for.
-  c.reset();
+  // Without the cruise, flying back at K_pos / K_vel x 1 m: no horizontal acceleration.
+  PositionLqrSettings plain = s;
+  plain.return_speed_m_s = 0.0;
+  PositionLqrController cp(firefly(), plain);
   const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
-  c.update(state(0.0, Vec3(5.0, 0, 0), Vec3(-v_back, 0, 0)), hoverReference(Vec3::Zero()));
-  EXPECT_NEAR(c.lastAcceleration().x(), 0.0, 1e-9);
+  cp.update(state(0.0, Vec3(5.0, 0, 0), Vec3(-v_back, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(cp.lastAcceleration().x(), 0.0, 1e-9);
   // Close by, the linear law: a_x = -(K_int xi + K_pos e + K_vel v) on the first step (xi = 0).
   c.reset();
   c.update(state(0.0, Vec3(0.1, 0, 0), Vec3(0.05, 0, 0)), hoverReference(Vec3::Zero()));
@@ -476,6 +479,86 @@ TEST(PositionLqr, FastVehiclesBrakeWithTheBrakingTilt) {
   PositionLqrSettings bad = s;
   bad.max_braking_tilt_rad = M_PI / 2;
   EXPECT_NE(validate(bad).find("max_braking_tilt_rad"), std::string::npos);
+}
+
+// Far out the flight back cruises: it tracks a speed toward the reference that it can brake
+// (at half the feedback tilt's acceleration) to v_back by the clip radius, capped at
+// return_speed_m_s; speeding up is not braking, so it stays at the feedback tilt.
+TEST(PositionLqr, FarOutTheFlightBackCruises) {
+  const PositionLqrSettings s;
+  const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
+  const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
+  const double a_brake = 0.5 * kGravity * std::tan(s.max_feedback_tilt_rad);
+  const auto accel = [&](double x, double vx) {
+    PositionLqrController c(firefly(), s);
+    c.update(state(0.0, Vec3(x, 0, 0), Vec3(vx, 0, 0)), hoverReference(Vec3::Zero()));
+    return c.lastAcceleration().x();
+  };
+  const double v5 = std::sqrt(v_back * v_back + 2.0 * a_brake * (5.0 - s.max_position_error_m));
+  ASSERT_GT(v5, v_back + 0.5);
+  // On the ramp at the target speed: the ramp's own deceleration, fed forward.
+  ASSERT_LT(v5, s.return_speed_m_s - 0.5);
+  EXPECT_NEAR(accel(5.0, -v5), a_brake, 1e-9);
+  EXPECT_LT(accel(5.0, -v5 + 0.5), 0.0);  // well below the target: speed up
+  EXPECT_GT(accel(5.0, -v5 - 0.2), a_brake);  // faster: brake harder
+  EXPECT_NEAR(accel(40.0, -s.return_speed_m_s), 0.0, 1e-9);
+  // From rest far out: the feedback tilt, toward the reference, not the braking tilt.
+  PositionLqrController c(firefly(), s);
+  AttitudeTarget t = c.update(state(0.0, Vec3(20.0, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(std::acos(t.R_d(2, 2)), s.max_feedback_tilt_rad, 1e-9);
+  EXPECT_LT(t.R_d.col(2).x(), 0.0);
+  // Carried away from the reference (or across the way back): the braking tilt.
+  c.reset();
+  t = c.update(state(0.0, Vec3(20.0, 0, 0), Vec3(5.0, 0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(std::acos(t.R_d(2, 2)), s.max_braking_tilt_rad, 1e-9);
+  c.reset();
+  t = c.update(state(0.0, Vec3(20.0, 0, 0), Vec3(0, 5.0, 0)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(std::acos(t.R_d(2, 2)), s.max_braking_tilt_rad, 1e-9);
+  PositionLqrSettings bad = s;
+  bad.return_gain_per_s = 0.0;
+  EXPECT_NE(validate(bad).find("return_gain_per_s"), std::string::npos);
+  bad = s;
+  bad.return_speed_m_s = -1.0;
+  EXPECT_NE(validate(bad).find("return_speed_m_s"), std::string::npos);
+}
+
+// Closed loop on a point mass (the attitude taken as commanded): from 20 m off at rest the
+// cruise is home (within 0.2 m, slower than 0.2 m/s) sooner than the plain clipped law, does
+// not overshoot by more than 0.3 m, and once on its way turns the thrust no faster than the
+// plain law does (whose own turn where it reaches the clip radius sets the peak).
+TEST(PositionLqr, TheCruiseComesHomeSoonerAndLevel) {
+  const auto fly = [](const PositionLqrSettings& st, double* max_rate, double* overshoot) {
+    PositionLqrController c(firefly(), st);
+    Vec3 p(20.0, 0, 0), v = Vec3::Zero();
+    const double dt = 0.005;
+    Vec3 b3_prev = Vec3::UnitZ();
+    *max_rate = 0.0;
+    *overshoot = 0.0;
+    for (int k = 0; k < 6000; ++k) {
+      const double t = k * dt;
+      const AttitudeTarget a = c.update(state(t, p, v), hoverReference(Vec3::Zero()));
+      const Vec3 b3 = a.R_d.col(2);
+      if (t > 0.5)
+        *max_rate = std::max(*max_rate, std::acos(std::min(1.0, b3.dot(b3_prev))) / dt);
+      b3_prev = b3;
+      v += dt * (a.thrust_N / firefly().mass() * b3 - kGravity * Vec3::UnitZ());
+      p += dt * v;
+      *overshoot = std::max(*overshoot, -p.x());
+      if (p.norm() < 0.2 && v.norm() < 0.2) return t;
+    }
+    return std::numeric_limits<double>::infinity();
+  };
+  PositionLqrSettings plain;
+  plain.return_speed_m_s = 0.0;
+  double rate_plain = 0.0, rate = 0.0, over = 0.0;
+  const double t_plain = fly(plain, &rate_plain, &over);
+  const double t_cruise = fly(PositionLqrSettings{}, &rate, &over);
+  std::printf("home from 20 m: plain %.2f s, cruise %.2f s (max thrust turn %.2f rad/s, plain "
+              "%.2f; overshoot %.2f m)\n", t_plain, t_cruise, rate, rate_plain, over);
+  ASSERT_TRUE(std::isfinite(t_cruise));
+  EXPECT_LT(t_cruise, 0.8 * t_plain);
+  EXPECT_LT(over, 0.3);
+  EXPECT_LE(rate, rate_plain + 0.05);
 }
 
 }  // namespace
