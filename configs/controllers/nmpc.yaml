@@ -62,7 +62,13 @@
 #     saving_boost_fraction          -             (0, 2]                 1.0
 #     saving_boost_band_deg          deg           [0, 180]               10
 #     cone_margin                    -             >= 0                   0.1
+#     coast_start_angle_deg          deg           [0, 90) (0 = off)      0
+#     coast_end_angle_deg            deg           [start, 90)            30
+#     coast_rate_rad_s               rad/s         > 0                    4
+#     coast_thrust_fraction          -             (0, 1]                 0.9
+#     input_weight_factor            -             > 0                    1
 #   control_period_s                 s             >= 0 (0 = measured)    0
+#   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
 
 ocp:
@@ -148,6 +154,22 @@ governor:
   saving_boost_fraction: 1.0
   saving_boost_band_deg: 10.0
   cone_margin: 0.1
+  # Coasting through level at full collective near the end of a flip (start angle 0: off).
+  # Measured on flip_recovery (with the replan below): on at 10 / 30 deg, 1.89 m lost instead of
+  # 1.94 m, but the overshoot leaves the vehicle where its return flight turns faster than
+  # 0.5 rad/s, so recovery_time_s goes from 1.14 to 1.91 s; hence off.
+  coast_start_angle_deg: 0.0
+  coast_end_angle_deg: 30.0
+  coast_rate_rad_s: 4.0
+  coast_thrust_fraction: 0.9
+  # R_U on the governor's nodes is multiplied by this (1: as elsewhere). 10 with the coast and
+  # the plan shares 0.5 / 0.4: 1.82 m lost on flip_recovery, but recovery 2.0 s; 10 with those
+  # shares and no coast: 63 of the 100-case sweep's 103 home instead of 77; hence 1.
+  input_weight_factor: 1.0
 
 # 0: measured from the state estimates' time stamps.
 control_period_s: 0.0
+# A measured attitude this far from the prepared prediction is re-planned before the feedback
+# (one more preparation in that step). flip_recovery: 2.01 -> 1.94 m lost, recovery 1.14 s; the
+# 100-case sweep unchanged (77 / 103).
+replan_angle_deg: 20.0

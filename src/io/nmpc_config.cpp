@@ -115,7 +115,9 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                "sticky_band_deg", "turning_thrust_fraction", "inverted_thrust_fraction",
                "cone_margin", "yaw_free_while_tilting", "altitude_saving_collective",
                 "saving_acceleration_fraction", "saving_deceleration_fraction",
-                "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg"});
+                "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
+                "coast_start_angle_deg", "coast_end_angle_deg", "coast_rate_rad_s",
+                "coast_thrust_fraction", "input_weight_factor"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -158,6 +160,16 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
   ifPresent(n, path, "yaw_free_while_tilting",
             [&](auto& v, auto& f) { s->yaw_free_while_tilting = rd.boolean(v, f); });
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });
+  ifPresent(n, path, "coast_start_angle_deg",
+            [&](auto& v, auto& f) { s->coast_start_angle_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "coast_end_angle_deg",
+            [&](auto& v, auto& f) { s->coast_end_angle_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "coast_rate_rad_s",
+            [&](auto& v, auto& f) { s->coast_rate_rad_s = rd.number(v, f); });
+  ifPresent(n, path, "input_weight_factor",
+            [&](auto& v, auto& f) { s->input_weight_factor = rd.number(v, f); });
+  ifPresent(n, path, "coast_thrust_fraction",
+            [&](auto& v, auto& f) { s->coast_thrust_fraction = rd.number(v, f); });
 }
 
 }  // namespace
@@ -168,12 +180,14 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
   const YAML::Node root = detail::loadYaml(yaml_text, source_name);
   nmpc::NmpcControllerSettings s;
   if (root.IsNull()) return s;  // an empty document: all defaults
-  rd.checkMap(root, "", {"ocp", "rti", "governor", "control_period_s"});
+  rd.checkMap(root, "", {"ocp", "rti", "governor", "control_period_s", "replan_angle_deg"});
   ifPresent(root, "", "ocp", [&](auto& v, auto&) { readOcp(rd, v, &s.ocp); });
   ifPresent(root, "", "rti", [&](auto& v, auto&) { readRti(rd, v, &s.rti); });
   ifPresent(root, "", "governor", [&](auto& v, auto&) { readGovernor(rd, v, &s.governor); });
   ifPresent(root, "", "control_period_s",
             [&](auto& v, auto& f) { s.control_period_s = rd.number(v, f); });
+  ifPresent(root, "", "replan_angle_deg",
+            [&](auto& v, auto& f) { s.replan_angle_rad = rd.number(v, f) * kDeg; });
   const std::string err = nmpc::validate(s);
   if (!err.empty()) {
     // The file gives these in degrees; validate() names the SI field.
@@ -184,7 +198,10 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"release_angle_rad", "release_angle_deg"},
                             {"heading_after_tilt_rad", "heading_after_tilt_deg"},
                             {"sticky_band_rad", "sticky_band_deg"},
-                            {"saving_boost_band_rad", "saving_boost_band_deg"}});
+                            {"saving_boost_band_rad", "saving_boost_band_deg"},
+                            {"coast_start_angle_rad", "coast_start_angle_deg"},
+                            {"coast_end_angle_rad", "coast_end_angle_deg"},
+                            {"replan_angle_rad", "replan_angle_deg"}});
   }
   return s;
 }

@@ -63,6 +63,11 @@ std::string validate(const NmpcControllerSettings& s) {
     o << "control_period_s must be >= 0 (0 = one shooting interval), got " << s.control_period_s;
     return o.str();
   }
+  if (!(std::isfinite(s.replan_angle_rad) && s.replan_angle_rad >= 0.0)) {
+    std::ostringstream o;
+    o << "replan_angle_rad must be >= 0 (0 = never), got " << s.replan_angle_rad;
+    return o.str();
+  }
   return {};
 }
 
@@ -167,6 +172,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       p.free_heading = base_free_heading;
       p.free_yaw_rate = tilting;
       feedForwardThrusts(k, p.thrust_N, &p.u_ss);
+      p.input_weight_scale = std::sqrt(settings_.governor.input_weight_factor);
       // The saving schedule's collective is a request the moments come before: ask the thrust
       // cost for what the allocation delivers, or it pulls against U_ss.
       if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
@@ -179,7 +185,10 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
         p.R_d = R_free;
       }
     }
-    if (!governed) p.free_yaw_rate = false;
+    if (!governed) {
+      p.free_yaw_rate = false;
+      p.input_weight_scale = 1.0;
+    }
     p.cone_cos_min = cone;
     if (governed && k == ocp_.N()) {
       // Relax the cone to what the planned path reaches, so it guards instead of fighting.
@@ -224,6 +233,17 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   if (!solver_.initialized() && solver_.initialize(x)) {
     setReferences(tgt, 0.0, est.R_WB, est.omega_B);
     solver_.prepare();
+  }
+  info_.replanned = false;
+  if (settings_.replan_angle_rad > 0.0 && solver_.initialized() && x.allFinite()) {
+    const Mat3 R_pred = attitudeOf(solver_.states().front());
+    // initialize() refuses a measurement off SO(3); the feedback then deals with it.
+    if (so3::angle(R_pred.transpose() * so3::project(est.R_WB)) > settings_.replan_angle_rad &&
+        solver_.initialize(x, u_)) {
+      setReferences(tgt, 0.0, est.R_WB, est.omega_B);
+      solver_.prepare();
+      info_.replanned = true;
+    }
   }
   info_.rti = solver_.feedback(x, &u_);
   // The references this feedback solved with were set (governed or not) by the last call.

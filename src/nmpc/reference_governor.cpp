@@ -46,6 +46,20 @@ std::string validate(const GovernorSettings& s) {
     e << "turning_thrust_fraction must be >= 0, got " << s.turning_thrust_fraction;
   } else if (!(std::isfinite(s.braking_lead_s) && s.braking_lead_s >= 0.0)) {
     e << "braking_lead_s must be >= 0, got " << s.braking_lead_s;
+  } else if (!(std::isfinite(s.coast_start_angle_rad) && s.coast_start_angle_rad >= 0.0 &&
+               s.coast_start_angle_rad < M_PI / 2)) {
+    e << "coast_start_angle_rad must be in [0, pi/2), got " << s.coast_start_angle_rad;
+  } else if (!(std::isfinite(s.coast_end_angle_rad) &&
+               s.coast_end_angle_rad >= s.coast_start_angle_rad && s.coast_end_angle_rad < M_PI / 2)) {
+    e << "coast_end_angle_rad must be in [coast_start_angle_rad = " << s.coast_start_angle_rad
+      << ", pi/2), got " << s.coast_end_angle_rad;
+  } else if (!(std::isfinite(s.input_weight_factor) && s.input_weight_factor > 0.0)) {
+    e << "input_weight_factor must be positive, got " << s.input_weight_factor;
+  } else if (!(std::isfinite(s.coast_rate_rad_s) && s.coast_rate_rad_s > 0.0)) {
+    e << "coast_rate_rad_s must be positive, got " << s.coast_rate_rad_s;
+  } else if (!(std::isfinite(s.coast_thrust_fraction) && s.coast_thrust_fraction > 0.0 &&
+               s.coast_thrust_fraction <= 1.0)) {
+    e << "coast_thrust_fraction must be in (0, 1], got " << s.coast_thrust_fraction;
   } else if (!(std::isfinite(s.release_rate_rad_s) && s.release_rate_rad_s > 0.0)) {
     e << "release_rate_rad_s must be positive, got " << s.release_rate_rad_s;
   } else if (!(std::isfinite(s.inverted_thrust_fraction) && s.inverted_thrust_fraction >= 0.0)) {
@@ -130,6 +144,8 @@ ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSetti
 void ReferenceGovernor::reset() {
   engaged_ = false;
   have_sticky_ = false;
+  coasting_ = false;
+  coast_used_ = false;
 }
 
 void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double reverse,
@@ -221,6 +237,35 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     have_sticky_ = true;
   } else {
     have_sticky_ = false;
+  }
+  // Coasting through level (see the settings): hold the rate, every rotor at f_max.
+  const double full = f_max.sum();
+  const double T_req = std::max(0.0, target.thrust_N);
+  const bool wants_all = T_req >= settings_.coast_thrust_fraction * full;
+  bool coast = false;
+  if (settings_.altitude_saving_collective && settings_.coast_start_angle_rad > 0.0) {
+    if (coasting_) {
+      coast = wants_all && theta_t < settings_.coast_end_angle_rad;
+    } else if (!coast_used_ && wants_all && theta_t < settings_.coast_start_angle_rad &&
+               omega_B.norm() <= settings_.coast_rate_rad_s) {
+      coast = true;
+      coast_used_ = true;
+    }
+  }
+  coasting_ = coast;
+  if (coast) {
+    out->nodes = N_ + 1;
+    out->theta_tilt = theta_t;
+    out->psi = 0.0;
+    for (int k = 0; k <= N_; ++k) {
+      const std::size_t kk = static_cast<std::size_t>(k);
+      out->R_ref[kk] = R * so3::exp((k * dt_) * omega_B);
+      out->omega_ref[kk] = omega_B;
+      out->alpha_ref[kk].setZero();
+      out->thrust[kk] = full;
+      out->tilt_left[kk] = theta_t;
+    }
+    return true;
   }
   const Mat3 E_t = so3::exp(theta_t * a);
   const Mat3 E_r = E_t.transpose() * E;  // what is left: (mostly) a turn about b3

@@ -68,6 +68,7 @@ bool AttitudeOcp::isUsable(const NodeParams& p) const {
   }
   if (!p.u_ss.allFinite() || !p.f_min.allFinite() || !p.f_max.allFinite()) return false;
   if (!(p.cone_cos_min >= -1.0 && p.cone_cos_min <= 1.0)) return false;
+  if (!(std::isfinite(p.input_weight_scale) && p.input_weight_scale > 0.0)) return false;
   return (p.f_min.array() <= p.f_max.array()).all();
 }
 
@@ -89,7 +90,7 @@ void AttitudeOcp::stageResidual(const NodeParams& p, const Vec12& x, const Rotor
   r->segment<3>(0) = wR.cwiseProduct(so3::attitudeError(R, p.R_d));
   r->segment<3>(3) = wW.cwiseProduct(rateOf(x) - R.transpose() * w_d);
   (*r)(6) = sqrt_Q_T_ * (u.sum() - p.thrust_N);
-  r->tail(nu_) = sqrt_R_U_ * (u - p.u_ss);
+  r->tail(nu_) = (sqrt_R_U_ * p.input_weight_scale) * (u - p.u_ss);
   if (J_x) {
     // e_R is linear in the entries of R: e_R = bodyTangentOfChange(R_d) vec(R).
     J_x->setZero(ny, kNx);
@@ -103,7 +104,7 @@ void AttitudeOcp::stageResidual(const NodeParams& p, const Vec12& x, const Rotor
   if (J_u) {
     J_u->setZero(ny, nu_);
     J_u->row(6).setConstant(sqrt_Q_T_);
-    J_u->bottomRows(nu_).diagonal().setConstant(sqrt_R_U_);
+    J_u->bottomRows(nu_).diagonal().setConstant(sqrt_R_U_ * p.input_weight_scale);
   }
 }
 

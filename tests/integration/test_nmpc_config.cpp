@@ -74,7 +74,13 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.saving_reversal_fraction, h.saving_reversal_fraction));
   EXPECT_TRUE(near(g.saving_boost_fraction, h.saving_boost_fraction));
   EXPECT_TRUE(near(g.saving_boost_band_rad, h.saving_boost_band_rad));
+  EXPECT_TRUE(near(g.coast_start_angle_rad, h.coast_start_angle_rad));
+  EXPECT_TRUE(near(g.coast_end_angle_rad, h.coast_end_angle_rad));
+  EXPECT_TRUE(near(g.coast_rate_rad_s, h.coast_rate_rad_s));
+  EXPECT_TRUE(near(g.coast_thrust_fraction, h.coast_thrust_fraction));
+  EXPECT_TRUE(near(g.input_weight_factor, h.input_weight_factor));
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
+  EXPECT_TRUE(near(a.replan_angle_rad, b.replan_angle_rad));
 }
 
 std::string errorOf(const std::string& yaml) {
@@ -106,8 +112,11 @@ ocp:
   state_space: tangent
 rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
 governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_rate_rad_s: 2,
-           braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false}
+           braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false,
+           coast_start_angle_deg: 12, coast_end_angle_deg: 40, coast_rate_rad_s: 5,
+           coast_thrust_fraction: 0.8, input_weight_factor: 4}
 control_period_s: 0.01
+replan_angle_deg: 45
 )",
                                                    "inline");
   EXPECT_EQ(s.ocp.num_intervals, 20);
@@ -127,7 +136,13 @@ control_period_s: 0.01
   EXPECT_EQ(s.governor.braking_lead_s, 0.01);
   EXPECT_EQ(s.governor.inverted_thrust_fraction, 0.5);
   EXPECT_FALSE(s.governor.yaw_free_while_tilting);
+  EXPECT_NEAR(s.governor.coast_start_angle_rad, 12 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(s.governor.coast_end_angle_rad, 40 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.governor.coast_rate_rad_s, 5.0);
+  EXPECT_EQ(s.governor.coast_thrust_fraction, 0.8);
+  EXPECT_EQ(s.governor.input_weight_factor, 4.0);
   EXPECT_EQ(s.control_period_s, 0.01);
+  EXPECT_NEAR(s.replan_angle_rad, M_PI / 4, 1e-12);
 }
 
 TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
@@ -160,6 +175,10 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("test.yaml:2: governor.saving_reversal_fraction: must be in (0, 2]"),
             std::string::npos)
       << e;
+  e = errorOf("governor:\n  coast_start_angle_deg: 20\n  coast_end_angle_deg: 10\n");
+  EXPECT_NE(e.find("governor.coast_end_angle_deg"), std::string::npos) << e;
+  e = errorOf("replan_angle_deg: -5\n");
+  EXPECT_NE(e.find("test.yaml:1: replan_angle_deg: must be >= 0"), std::string::npos) << e;
   e = errorOf("ocp:\n  integrator: {substeps: 0}\n");
   EXPECT_NE(e.find("ocp.integrator"), std::string::npos) << e;
   EXPECT_NE(e.find("substeps"), std::string::npos) << e;

@@ -56,18 +56,18 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   EXPECT_FALSE(m.crashed);
   EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
   EXPECT_EQ(m.command_violations, 0);
-  // Not yet the paper's 1.8 m (see the disabled test below); measured 2.01 m with the
-  // altitude-saving collective (2.69 m with the mid-range one, 3.7-5 m with the first governor).
-  // The floor of this plant (motor lag) is 1.74 m (tools/flip_floor.py).
-  EXPECT_LE(m.altitude_loss_m, 2.1);
+  // Not yet the paper's 1.8 m (see the disabled test below); measured 1.94 m with the re-plan on
+  // the state jump (2.01 m without, 2.69 m with the mid-range collective, 3.7-5 m with the first
+  // governor). The floor of this plant (motor lag) is 1.74 m (tools/flip_floor.py).
+  EXPECT_LE(m.altitude_loss_m, 2.0);
   // On its way back by the end: the flip throws it ~3 m sideways and the position loop returns
   // at a bounded 1.6 m/s (measured 1.86 m off at t = 5 s).
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 2.5);
 }
 
-// Disabled: the cascade loses 2.01 m, not yet the paper's 1.8 m, which is 0.06 m above the
+// Disabled: the cascade loses 1.94 m, not yet the paper's 1.8 m, which is 0.06 m above the
 // 1.74 m floor a minimum-altitude-loss trajectory optimisation finds for this plant (issue 4
-// stays open; docs/formulation.md, section 5, says where the 0.27 m go).
+// stays open; docs/formulation.md, section 5, says where the 0.20 m go).
 TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {
   const RunResult r = fly("flip_recovery", "nmpc");
   EXPECT_LE(r.metrics.altitude_loss_m, 1.8);

@@ -38,6 +38,14 @@ struct NmpcControllerSettings {
   /// round(period / interval) intervals (at least one). 0 = measure it from consecutive
   /// StateEstimate::t_s (one interval until two increasing times have been seen).
   double control_period_s = 0.0;
+  /// A measured attitude this far from the one the last preparation predicted for now (a
+  /// knock, a flip, an estimator reset) re-seeds the iterate at the measurement and re-plans
+  /// (references, governor, linearisation) before the feedback, at the price of a second
+  /// preparation in that step: the prepared QP is linearised about a state that is not there and
+  /// with references planned from it, so its answer would be one step late. Measured on
+  /// flip_recovery: the first useful command 5 ms after the flip is seen instead of 10 ms, 0.07 m
+  /// less altitude lost. 0 = never [rad].
+  double replan_angle_rad = 20.0 * M_PI / 180.0;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -49,6 +57,8 @@ struct NmpcStepInfo {
   double feedback_time_s = 0.0;
   double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
   bool governor_engaged = false;
+  /// This step's measurement was replan_angle_rad or more off the prediction: re-planned first.
+  bool replanned = false;
   bool target_rejected = false;  ///< the target was unusable; the last good one was used
   /// Some node parameters built for the next step were not usable (never expected: then the
   /// previous ones stay); reported as kInvalidInput.

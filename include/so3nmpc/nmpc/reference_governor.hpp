@@ -120,6 +120,23 @@ struct GovernorSettings {
   /// 2.69 m with tilt fractions 1.33 / 0.9, but diagonal recoveries lose the heading (18 of the
   /// 50 attitude-only sweep cases do not settle within 3.5 s), so it is off by default.
   bool yaw_free_while_tilting = false;
+  /// Coast through level at full collective (altitude-saving schedule only): once per
+  /// engagement, when the tilt left is below coast_start_angle_rad, the body rate below
+  /// coast_rate_rad_s and |T_d| at least coast_thrust_fraction of the rotors' sum (the position
+  /// loop asks for all it may have: the vehicle is falling), the plan stops braking the turn and
+  /// holds the body rate with every rotor at f_max, until the tilt (now past level) reaches
+  /// coast_end_angle_rad or |T_d| drops; then the usual plan brakes it back. Braking the last
+  /// degrees of a flip costs collective exactly while it matters most: the minimum-altitude-loss
+  /// flip (tools/flip_floor.py) passes level at ~3 rad/s at full thrust. 0 = off.
+  double coast_start_angle_rad = 0.0;
+  double coast_end_angle_rad = 30.0 * M_PI / 180.0;
+  double coast_rate_rad_s = 4.0;
+  double coast_thrust_fraction = 0.9;
+  /// R_U is multiplied by this on the nodes of a plan (>= 1 in practice): U_ss there is the
+  /// plan's rotor pattern (one long-lever rotor upside down, all but one braking, all while
+  /// coasting), and a heavier U - U_ss cost flies it rather than trading collective for
+  /// attitude error, which re-planning every step absorbs anyway.
+  double input_weight_factor = 1.0;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -195,6 +212,8 @@ class ReferenceGovernor {
   int roll_axis_;  ///< body axis (0 or 1) with the smallest inertia perpendicular to b3
   bool engaged_ = false;
   bool have_sticky_ = false;
+  bool coasting_ = false;
+  bool coast_used_ = false;
   Vec3 sticky_axis_W_ = Vec3::Zero();
   std::array<double, GovernedReference::kMaxNodes> s_t_{}, v_t_{}, s_y_{}, v_y_{};
 };

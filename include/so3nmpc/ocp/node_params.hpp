@@ -17,6 +17,9 @@ struct NodeParams {
   /// Yaw rate not tracked either: the weight on the body-z component of e_omega is dropped too
   /// (the reference governor's fastest tilt, whose yaw moment the heading then pays for).
   bool free_yaw_rate = false;
+  /// Scale of the input weight sqrt(R_U) at this node (> 0): the reference governor's
+  /// recovery nodes weigh U - U_ss more, so the rotor pattern of its plan is flown.
+  double input_weight_scale = 1.0;
   /// Lower bound of the terminal cone row b3^T e3 (read at the last node only), in [-1, 1].
   double cone_cos_min = 0.5;
 };

@@ -172,6 +172,35 @@ TEST(NmpcAttitudeController, GovernorEngagesOnlyForLargeErrors) {
   EXPECT_LE(pN.cone_cos_min, pN.R_d(2, 2));
 }
 
+// A measurement far from the prepared prediction (here a hover that is suddenly upside down)
+// is re-planned before the feedback: the very first command after the jump already flies the
+// governor's turn, where without it the command is the one prepared for hover.
+TEST(NmpcAttitudeController, AJumpInTheStateIsReplannedBeforeTheFeedback) {
+  for (const bool on : {true, false}) {
+    NmpcControllerSettings s;
+    if (!on) s.replan_angle_rad = 0.0;
+    NmpcAttitudeController c(firefly(), s);
+    for (int i = 0; i < 5; ++i) c.update(estimate(Mat3::Identity()), target());
+    EXPECT_FALSE(c.lastStep().replanned);
+    so3nmpc::testing::AllocationGuard guard;
+    const RotorCommand cmd = c.update(estimate(so3::exp(Vec3(M_PI, 0, 0))), target());
+    EXPECT_EQ(guard.count(), 0u);
+    EXPECT_EQ(c.lastStep().replanned, on);
+    EXPECT_EQ(cmd.governed, on);
+    EXPECT_TRUE(inBounds(cmd.thrust_N, firefly().fMin(), firefly().fMax()));
+    // Turning: one side of rotors well above the other (roll about x).
+    const double spread = cmd.thrust_N.maxCoeff() - cmd.thrust_N.minCoeff();
+    if (on) {
+      EXPECT_GT(spread, 4.0);
+    } else {
+      EXPECT_LT(spread, 0.5);
+    }
+  }
+  NmpcControllerSettings bad;
+  bad.replan_angle_rad = -1.0;
+  EXPECT_NE(validate(bad).find("replan_angle_rad"), std::string::npos);
+}
+
 TEST(NmpcAttitudeController, ControlPeriodSetsTheShift) {
   NmpcControllerSettings s;
   s.control_period_s = 0.01;  // two 5 ms intervals

@@ -411,4 +411,65 @@ TEST(ReferenceGovernor, SavingScheduleStillBrakesAYawSpinUpsideDown) {
   EXPECT_LT(std::abs(out.omega_ref[kN].z()), spin - 0.1);
 }
 
+// Coasting through level: once the tilt left is small, the rate moderate and |T_d| near the
+// rotors' sum, the plan holds the body rate with every rotor at f_max, keeps doing so past level
+// up to the end angle, and only once per engagement; off at the default.
+TEST(ReferenceGovernor, CoastsThroughLevelAtFullCollectiveOncePerEngagement) {
+  EXPECT_EQ(GovernorSettings{}.coast_start_angle_rad, 0.0);
+  GovernorSettings s;
+  s.coast_start_angle_rad = 10.0 * kDeg;
+  s.coast_end_angle_rad = 30.0 * kDeg;
+  ReferenceGovernor g = makeGovernor(s);
+  const double full = firefly().fMax().sum();
+  AttitudeTarget t = hoverTarget();
+  t.thrust_N = 0.95 * full;  // the position loop at its cap: falling
+  GovernedReference out;
+  // Engage upside down, then arrive 8 deg before level turning at 3 rad/s.
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  const Vec3 w(-3.0, 0, 0);
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(8.0 * kDeg, 0, 0)), w, t, firefly().fMin(), firefly().fMax(),
+                     &out));
+  for (int k = 0; k <= kN; ++k) {
+    EXPECT_EQ(out.thrust[static_cast<std::size_t>(k)], full);
+    EXPECT_TRUE(out.omega_ref[static_cast<std::size_t>(k)].isApprox(w, 1e-12));
+    EXPECT_TRUE(out.alpha_ref[static_cast<std::size_t>(k)].isZero(0.0));
+  }
+  EXPECT_TRUE(out.R_ref[kN].isApprox(so3::exp(Vec3(8.0 * kDeg, 0, 0)) * so3::exp(kN * kDt * w),
+                                     1e-12));
+  // Past level, 20 deg the other way: still coasting (the end angle is 30 deg).
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(-20.0 * kDeg, 0, 0)), w, t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_EQ(out.thrust[0], full);
+  EXPECT_TRUE(out.omega_ref[kN].isApprox(w, 1e-12));
+  // 32 deg past: the coast is over and the plan brakes the rate (turns back toward level).
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(-32.0 * kDeg, 0, 0)), w, t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_GT(out.omega_ref[kN].x(), w.x() + 0.5);
+  // Back inside the start angle in the same engagement: no second coast.
+  // (2 rad/s: above the release rate, so the governor is still engaged.)
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(-8.0 * kDeg, 0, 0)), Vec3(2.0, 0, 0), t, firefly().fMin(),
+                     firefly().fMax(), &out));
+  EXPECT_FALSE(out.omega_ref[kN].isApprox(Vec3(2.0, 0, 0), 1e-9));
+  // A fresh engagement that arrives too fast, or with |T_d| well below the cap, does not coast.
+  for (const auto& [rate, thrust] : {std::pair{6.0, 0.95 * full}, std::pair{3.0, 0.5 * full}}) {
+    g.reset();
+    t.thrust_N = thrust;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, firefly().fMin(),
+                       firefly().fMax(), &out));
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(8.0 * kDeg, 0, 0)), Vec3(-rate, 0, 0), t, firefly().fMin(),
+                       firefly().fMax(), &out));
+    EXPECT_LT(out.thrust[0], full) << "rate " << rate << ", thrust " << thrust;
+  }
+  GovernorSettings bad = s;
+  bad.coast_end_angle_rad = 5.0 * kDeg;
+  EXPECT_NE(validate(bad).find("coast_end_angle_rad"), std::string::npos);
+  bad = s;
+  bad.coast_thrust_fraction = 1.5;
+  EXPECT_NE(validate(bad).find("coast_thrust_fraction"), std::string::npos);
+  bad = GovernorSettings{};
+  bad.input_weight_factor = 0.0;
+  EXPECT_NE(validate(bad).find("input_weight_factor"), std::string::npos);
+}
+
 }  // namespace

@@ -119,7 +119,8 @@ TEST_F(OcpTest, AttitudeErrorHasThePaperSignAndItsFalseMinimumAtPi) {
 TEST_F(OcpTest, StageJacobiansMatchFiniteDifferencesInTheEmbedding) {
   std::mt19937 rng(2);
   for (int t = 0; t < 20; ++t) {
-    const NodeParams p = randomParams(ocp, rng, t % 2 == 1);
+    NodeParams p = randomParams(ocp, rng, t % 2 == 1);
+    if (t % 4 == 0) p.input_weight_scale = 2.5;  // a governed node's heavier input weight
     // Off the manifold as well: the embedding Jacobian must hold for any 12 numbers.
     Vec12 x = packAttitude(randomRotation(rng), randomVec3(rng, 4.0));
     if (t % 3 == 0) x.head<9>() += 0.05 * Eigen::Matrix<double, 9, 1>::Random();
@@ -141,6 +142,23 @@ TEST_F(OcpTest, StageJacobiansMatchFiniteDifferencesInTheEmbedding) {
     EXPECT_LT(scaledMaxError(Jx, so3nmpc::testing::jacobian(fx, x)), 1e-8);
     EXPECT_LT(scaledMaxError(Ju, so3nmpc::testing::jacobian(fu, Eigen::VectorXd(u))), 1e-8);
   }
+}
+
+// The input residual is sqrt(R_U) * input_weight_scale * (u - U_ss); nothing else moves.
+TEST_F(OcpTest, InputWeightScaleScalesOnlyTheInputResidual) {
+  std::mt19937 rng(5);
+  NodeParams p = randomParams(ocp, rng, true);
+  const Vec12 x = packAttitude(randomRotation(rng), randomVec3(rng, 2.0));
+  const RotorVec u = randomThrusts(ocp, rng);
+  StageResidual r1, r3;
+  ocp.stageResidual(p, x, u, &r1);
+  p.input_weight_scale = 3.0;
+  ocp.stageResidual(p, x, u, &r3);
+  const int nu = ocp.nu();
+  EXPECT_TRUE(r3.head(r3.size() - nu).isApprox(r1.head(r1.size() - nu), 1e-15));
+  EXPECT_TRUE(r3.tail(nu).isApprox(3.0 * r1.tail(nu), 1e-14));
+  EXPECT_NEAR(r1.tail(nu).norm(), std::sqrt(OcpSettings{}.weights.R_U) * (u - p.u_ss).norm(),
+              1e-12);
 }
 
 TEST_F(OcpTest, TerminalJacobianMatchesFiniteDifferences) {
@@ -309,6 +327,11 @@ TEST_F(OcpTest, HoverParamsAndUsabilityChecks) {
   EXPECT_FALSE(ocp.isUsable(q));
   q = p;
   q.cone_cos_min = 1.5;
+  EXPECT_FALSE(ocp.isUsable(q));
+  q = p;
+  q.input_weight_scale = 0.0;
+  EXPECT_FALSE(ocp.isUsable(q));
+  q.input_weight_scale = std::nan("");
   EXPECT_FALSE(ocp.isUsable(q));
   EXPECT_NEAR(p.cone_cos_min, std::cos(ocp.settings().cone_angle_rad), 1e-15);
   // A failed rotor (upper bound 0) is a usable parameter set.
