@@ -19,34 +19,17 @@ import math
 import sys
 
 import numpy as np
-import yaml
 from scipy.optimize import minimize
+
+from vehicle_yaml import load_vehicle
 
 G = 9.81
 
 
 def load(path):
-    with open(path) as f:
-        v = yaml.safe_load(f)
-    J = v["inertia_kgm2"]
-    jxx = J[0][0] if isinstance(J[0], list) else J[0]
-    arm = v.get("arm_length_m", 0.0)
-    xs, ys = [], []
-    for r in v["rotors"]:
-        if "angle_deg" in r:
-            a = math.radians(r["angle_deg"])
-            xs.append(arm * math.cos(a))
-            ys.append(arm * math.sin(a))
-        else:
-            xs.append(r["x_m"])
-            ys.append(r["y_m"])
-    if "f_max_N" in v:
-        fmax = v["f_max_N"]
-    else:
-        fmax = v["thrust_constant_N_s2_per_rad2"] * v["rotor_speed_max_rad_s"] ** 2
-    fmin = v.get("f_min_N", 0.0)
-    return dict(m=v["mass_kg"], J=jxx, x=np.array(xs), y=np.array(ys), fmin=fmin, fmax=fmax,
-                tu=v.get("motor_tau_up_s", 0.0), td=v.get("motor_tau_down_s", 0.0))
+    v = load_vehicle(path)
+    return dict(m=v["m"], J=v["J"][0, 0], x=v["x"], y=v["y"], fmin=v["fmin"], fmax=v["fmax"],
+                tu=v["tu"], td=v["td"])
 
 
 def main():

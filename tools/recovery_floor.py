@@ -40,8 +40,9 @@ import sys
 import time
 
 import numpy as np
-import yaml
 from scipy.optimize import least_squares, minimize
+
+from vehicle_yaml import load_vehicle
 
 G = 9.81
 LEVEL = math.cos(math.radians(10.0))  # end: b3.z >= cos 10 deg
@@ -50,30 +51,11 @@ TOL = 1e-4  # end-constraint violation accepted as met
 
 
 def load(path):
-    with open(path) as f:
-        v = yaml.safe_load(f)
-    J = np.array(v["inertia_kgm2"], dtype=float)
-    if J.ndim == 1:
-        J = np.diag(J)
-    arm = v.get("arm_length_m", 0.0)
-    xs, ys, sg = [], [], []
-    for r in v["rotors"]:
-        if "angle_deg" in r:
-            a = math.radians(r["angle_deg"])
-            xs.append(arm * math.cos(a))
-            ys.append(arm * math.sin(a))
-        else:
-            xs.append(r["x_m"])
-            ys.append(r["y_m"])
-        sg.append(1.0 if r["spin"] == "ccw" else -1.0)
-    kn = v.get("thrust_constant_N_s2_per_rad2", 0.0)
-    fmax = v["f_max_N"] if "f_max_N" in v else kn * v["rotor_speed_max_rad_s"] ** 2
-    fmin = v["f_min_N"] if "f_min_N" in v else kn * v.get("rotor_speed_min_rad_s", 0.0) ** 2
-    x, y, sg = np.array(xs), np.array(ys), np.array(sg)
+    v = load_vehicle(path)
+    x, y, sg = v["x"], v["y"], v["spin"]
     # Allocation rows [T; Mx; My; Mz], column i = (1, y_i, -x_i, -sigma_i k_m), sigma = +1 ccw.
-    A = np.vstack([np.ones_like(x), y, -x, -sg * v["moment_constant_m"]])
-    return dict(m=v["mass_kg"], J=J, A=A, fmin=fmin, fmax=fmax,
-                tu=v.get("motor_tau_up_s", 0.0), td=v.get("motor_tau_down_s", 0.0))
+    A = np.vstack([np.ones_like(x), y, -x, -sg * v["km"]])
+    return dict(m=v["m"], J=v["J"], A=A, fmin=v["fmin"], fmax=v["fmax"], tu=v["tu"], td=v["td"])
 
 
 def quat_to_R(q):

@@ -216,11 +216,20 @@ inline YAML::Node loadYaml(const std::string& yaml_text, const std::string& sour
   const std::string first = message.substr(0, message.find(' '));
   const std::string problem = message.substr(first.size() + 1);
   std::string field = first.back() == ':' ? first.substr(0, first.size() - 1) : first;
+  bool renamed = false;
   for (const auto& [si, file] : renames) {
     const std::size_t at = field.find(si);
-    if (at != std::string::npos) field.replace(at, si.size(), file);
+    if (at != std::string::npos) {
+      field.replace(at, si.size(), file);
+      renamed = true;
+    }
   }
-  rd.fail(findNode(root, field), field, problem + " (value in SI units)");
+  const YAML::Node node = findNode(root, field);
+  // A key the file gives in other units (degrees): say what the file wrote next to the SI text.
+  std::string note = " (value in SI units)";
+  if (renamed && node.IsDefined() && node.IsScalar())
+    note = " (value in SI units; the file says " + node.Scalar() + ")";
+  rd.fail(node, field, problem + note);
 }
 
 /// The whole file; ConfigError naming it if it cannot be read.

@@ -148,10 +148,11 @@ void ReferenceGovernor::reset() {
   coast_used_ = false;
 }
 
-void ReferenceGovernor::profile(double goal, double v0, double accel, double decel, double reverse,
-                                double boost, double boost_for, double v_cap,
+void ReferenceGovernor::profile(double goal, double v0, const ProfileLimits& lim,
                                 std::array<double, GovernedReference::kMaxNodes>* s,
                                 std::array<double, GovernedReference::kMaxNodes>* v) const {
+  const double accel = lim.accel, decel = lim.decel, reverse = lim.reverse, boost = lim.boost,
+               boost_for = lim.boost_for, v_cap = lim.v_cap;
   double pos = 0.0, vel = v0;
   for (int k = 0; k <= N_; ++k) {
     (*s)[static_cast<std::size_t>(k)] = pos;
@@ -308,17 +309,27 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // degrees (the heading phase) it makes roll and pitch chatter, which the slow yaw feels.
     const double reverse =
         theta_t > settings_.heading_after_tilt_rad ? settings_.saving_reversal_fraction * top : 0.0;
-    profile(theta_t, omega_B.dot(a), settings_.saving_acceleration_fraction * top,
-            settings_.saving_deceleration_fraction * top, reverse,
-            settings_.saving_boost_fraction * top,
-            theta_t > M_PI - settings_.saving_boost_band_rad ? settings_.saving_boost_band_rad : 0.0,
-            cap_t, &s_t_, &v_t_);
+    ProfileLimits lim;
+    lim.accel = settings_.saving_acceleration_fraction * top;
+    lim.decel = settings_.saving_deceleration_fraction * top;
+    lim.reverse = reverse;
+    lim.boost = settings_.saving_boost_fraction * top;
+    lim.boost_for =
+        theta_t > M_PI - settings_.saving_boost_band_rad ? settings_.saving_boost_band_rad : 0.0;
+    lim.v_cap = cap_t;
+    profile(theta_t, omega_B.dot(a), lim, &s_t_, &v_t_);
   } else {
-    profile(theta_t, omega_B.dot(a), settings_.tilt_acceleration_fraction * avail_t,
-            settings_.tilt_deceleration_fraction * avail_brake, 0.0, 0.0, 0.0, cap_t, &s_t_, &v_t_);
+    ProfileLimits lim;
+    lim.accel = settings_.tilt_acceleration_fraction * avail_t;
+    lim.decel = settings_.tilt_deceleration_fraction * avail_brake;
+    lim.v_cap = cap_t;
+    profile(theta_t, omega_B.dot(a), lim, &s_t_, &v_t_);
   }
-  profile(std::abs(psi), sigma * omega_B.z(), settings_.yaw_acceleration_fraction * avail_y,
-          settings_.yaw_deceleration_fraction * avail_y, 0.0, 0.0, 0.0, cap_y, &s_y_, &v_y_);
+  ProfileLimits lim_y;
+  lim_y.accel = settings_.yaw_acceleration_fraction * avail_y;
+  lim_y.decel = settings_.yaw_deceleration_fraction * avail_y;
+  lim_y.v_cap = cap_y;
+  profile(std::abs(psi), sigma * omega_B.z(), lim_y, &s_y_, &v_y_);
 
   out->nodes = N_ + 1;
   out->theta_tilt = theta_t;

@@ -104,6 +104,10 @@ TEST(PositionLqrConfig, BadInputNamesFieldValueAndLine) {
       << e;
   e = errorOf("max_position_error_m: -1\n");
   EXPECT_NE(e.find("max_position_error_m: must be positive"), std::string::npos) << e;
+  e = errorOf("max_braking_tilt_deg: 95\n");
+  EXPECT_NE(e.find("test.yaml:1: max_braking_tilt_deg: must be in (0, pi/2)"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("the file says 95"), std::string::npos) << e;
   e = errorOf("return_speed_m_s: -2\n");
   EXPECT_NE(e.find("test.yaml:1: return_speed_m_s: must be finite and >= 0, got -2"),
             std::string::npos) << e;

@@ -199,8 +199,16 @@ class ReferenceGovernor {
  private:
   /// s_k, v_k of a bang-bang profile to `goal` from rate v0.
   /// Over the first boost_for [rad] of the path, speeding up uses boost instead of accel.
-  void profile(double goal, double v0, double accel, double decel, double reverse, double boost,
-               double boost_for, double v_cap,
+  /// How one rate profile may change its rate [rad/s^2] and how fast it may go [rad/s].
+  struct ProfileLimits {
+    double accel = 0.0;      ///< speeding up
+    double decel = 0.0;      ///< slowing down toward the goal
+    double reverse = 0.0;    ///< stopping a rotation away from the goal
+    double boost = 0.0;      ///< speeding up over the first boost_for [rad]
+    double boost_for = 0.0;  ///< [rad]
+    double v_cap = 0.0;      ///< rate cap [rad/s]
+  };
+  void profile(double goal, double v0, const ProfileLimits& lim,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
 
