@@ -214,26 +214,26 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   // the velocity loop's lag) so as to reach the clip radius at v_back.
   const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
   const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
-  Eigen::Vector2d v_target = Eigen::Vector2d::Zero();
+  Eigen::Vector2d u_back = Eigen::Vector2d::Zero();  // toward the reference
+  double speed_back = 0.0;                           // the cruise's target speed
   const bool cruise = far_horizontal_ && std::isfinite(v_back) && s_.return_speed_m_s > v_back;
   if (cruise) {
     // Half of what the feedback tilt gives: a margin for the cruise loop's lag.
     const double a_brake = 0.5 * kGravity * std::min(tan_fb, 1.0);
     const double beyond = e_xy - s_.max_position_error_m;
     const double ramp = std::sqrt(v_back * v_back + 2.0 * a_brake * beyond);
-    const double speed = std::min(s_.return_speed_m_s, ramp);
-    const Eigen::Vector2d u = -e_p.head<2>() / e_xy;
-    v_target = speed * u;
+    speed_back = std::min(s_.return_speed_m_s, ramp);
+    u_back = -e_p.head<2>() / e_xy;
     // On the ramp the target slows as the vehicle closes in: feed that forward, or the loop
     // trails it by a / gain and comes in too fast. Faded in over the first 0.5 m/s below the
     // cruise speed and, like the gain, blended into the clipped law (which has none) over the
     // first clip radius beyond it: the cruise law then meets the clipped law without a step.
     const double w = std::min(1.0, beyond / s_.max_position_error_m);
-    const double closing = e_v.head<2>().dot(u);
+    const double closing = e_v.head<2>().dot(u_back);
     const double fade = w * std::clamp((s_.return_speed_m_s - ramp) / 0.5, 0.0, 1.0);
-    const Eigen::Vector2d a_ff = -fade * a_brake * closing / ramp * u;
+    const Eigen::Vector2d a_ff = -fade * a_brake * closing / ramp * u_back;
     const double gain = K_(0, 2) + (std::min(s_.return_gain_per_s, K_(0, 2)) - K_(0, 2)) * w;
-    a_pd.head<2>() = a_ff - gain * (e_v.head<2>() - v_target);
+    a_pd.head<2>() = a_ff - gain * (e_v.head<2>() - speed_back * u_back);
   }
   if (s_.max_feedback_tilt_rad < 0.5 * M_PI) {
     const double a_xy = a_pd.head<2>().norm();
@@ -242,10 +242,9 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
     // only what is too fast toward the reference, away from it or sideways counts.
     double speed_error = e_v.head<2>().norm();
     if (cruise) {
-      const Eigen::Vector2d u = v_target.normalized();
-      const double toward = e_v.head<2>().dot(u);
-      const double sideways = (e_v.head<2>() - toward * u).norm();
-      const double too_fast = std::max(0.0, toward - v_target.norm());
+      const double toward = e_v.head<2>().dot(u_back);
+      const double sideways = (e_v.head<2>() - toward * u_back).norm();
+      const double too_fast = std::max(0.0, toward - speed_back);
       const double away = std::max(0.0, -toward);
       speed_error = std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
     }

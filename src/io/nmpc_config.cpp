@@ -166,10 +166,10 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->coast_end_angle_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "coast_rate_rad_s",
             [&](auto& v, auto& f) { s->coast_rate_rad_s = rd.number(v, f); });
-  ifPresent(n, path, "input_weight_factor",
-            [&](auto& v, auto& f) { s->input_weight_factor = rd.number(v, f); });
   ifPresent(n, path, "coast_thrust_fraction",
             [&](auto& v, auto& f) { s->coast_thrust_fraction = rd.number(v, f); });
+  ifPresent(n, path, "input_weight_factor",
+            [&](auto& v, auto& f) { s->input_weight_factor = rd.number(v, f); });
 }
 
 }  // namespace

@@ -156,6 +156,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
   const bool base_free_heading = p.free_heading;
   info_.governor_engaged = governed;
   const double cone = p.cone_cos_min;
+  const double governed_input_scale = std::sqrt(settings_.governor.input_weight_factor);
   const double dt = ocp_.dt();
   for (int k = 0; k <= ocp_.N(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
@@ -172,7 +173,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       p.free_heading = base_free_heading;
       p.free_yaw_rate = tilting;
       feedForwardThrusts(k, p.thrust_N, &p.u_ss);
-      p.input_weight_scale = std::sqrt(settings_.governor.input_weight_factor);
+      p.input_weight_scale = governed_input_scale;
       // The saving schedule's collective is a request the moments come before: ask the thrust
       // cost for what the allocation delivers, or it pulls against U_ss.
       if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();

@@ -197,8 +197,6 @@ class ReferenceGovernor {
   const GovernorSettings& settings() const { return settings_; }
 
  private:
-  /// s_k, v_k of a bang-bang profile to `goal` from rate v0.
-  /// Over the first boost_for [rad] of the path, speeding up uses boost instead of accel.
   /// How one rate profile may change its rate [rad/s^2] and how fast it may go [rad/s].
   struct ProfileLimits {
     double accel = 0.0;      ///< speeding up
@@ -208,6 +206,8 @@ class ReferenceGovernor {
     double boost_for = 0.0;  ///< [rad]
     double v_cap = 0.0;      ///< rate cap [rad/s]
   };
+  /// s_k, v_k of a bang-bang profile to `goal` from rate v0. Over the first lim.boost_for [rad]
+  /// of the path, speeding up uses lim.boost instead of lim.accel.
   void profile(double goal, double v0, const ProfileLimits& lim,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
