@@ -25,6 +25,7 @@
 #   max_braking_tilt_deg       deg               (0, 90)            30
 #   return_speed_m_s           m/s               >= 0               4.0
 #   return_gain_per_s          1/s               > 0                3.0
+#   return_jerk_m_s3           m/s^3             >= 0 (0: off)      3.0
 #   rotor_drag_feedforward     bool                                 true
 # ----------------------------------------------------------------------------------------
 
@@ -89,6 +90,12 @@ max_braking_tilt_deg: 30.0
 # 10 s). return_speed_m_s at or below 1.6: the plain clipped law.
 return_speed_m_s: 4.0
 return_gain_per_s: 3.0
+# The way back is shaped (control/return_shaper.hpp): beyond the clip radius the loop tracks a
+# reference of its own, seeded at the vehicle, that flies home at return_speed_m_s, accelerates
+# at max_feedback_tilt_deg's acceleration (max_braking_tilt_deg's to stop a speed the way back
+# does not want) and turns with at most this jerk; the tilt then turns at about jerk / g
+# (0.3 rad/s), so a recovery stays recovered on the way home. 0: the cruise law above.
+return_jerk_m_s3: 3.0
 # The rotors' blade-flapping drag (c = sum c_rotor w_hover, linear in the airspeed in the rotor
 # plane) on the reference velocity is fed forward: without it the 1.9 m/s spiral trails the
 # reference by 4 cm (0.37 m/s^2 of drag left to the slow integral).

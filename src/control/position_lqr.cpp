@@ -64,6 +64,8 @@ std::string validate(const PositionLqrSettings& s) {
     o << "return_speed_m_s must be finite and >= 0, got " << s.return_speed_m_s;
   else if (!(std::isfinite(s.return_gain_per_s) && s.return_gain_per_s > 0.0))
     o << "return_gain_per_s must be positive, got " << s.return_gain_per_s;
+  else if (!(std::isfinite(s.return_jerk_m_s3) && s.return_jerk_m_s3 >= 0.0))
+    o << "return_jerk_m_s3 must be finite and >= 0, got " << s.return_jerk_m_s3;
   return o.str();
 }
 
@@ -152,6 +154,24 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
   for (int k = 0; k < 3; ++k) integral_limit_(k) = s_.max_integral_accel_m_s2 / K_(k, 0);
   envelope_ = thrustEnvelope(vehicle, s_, rotors_);
   if (s_.rotor_drag_feedforward) drag_per_mass_ = linearRotorDragPerMass(vehicle);
+  const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+  shaping_ = s_.return_jerk_m_s3 > 0.0 && std::isfinite(s_.max_position_error_m) &&
+             s_.return_speed_m_s > 0.0 && v_back > 0.0 && std::isfinite(v_back);
+  if (shaping_) {
+    ReturnShaperSettings r;
+    r.cruise_speed_m_s = s_.return_speed_m_s;
+    const double tilt = std::min(s_.max_feedback_tilt_rad, s_.max_tilt_rad);
+    // Three quarters of the feedback tilt's acceleration: the feedback on top then keeps the
+    // tilt under 10 deg (measured, 103-case sweep: 77 home; at the full 8 deg, 74, more of
+    // them still too fast at the end of the window).
+    r.accel_m_s2 = 0.75 * kGravity * std::tan(tilt);
+    r.braking_accel_m_s2 =
+        kGravity * std::tan(std::max(tilt, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));
+    r.excess_speed_m_s = v_back;
+    r.jerk_m_s3 = s_.return_jerk_m_s3;
+    r.velocity_gain_per_s = s_.return_gain_per_s;
+    shaper_ = ReturnShaper(r);
+  }
   if (!(envelope_.max_thrust_N > mass_kg_ * kGravity)) {
     std::ostringstream e;
     e << "position_lqr: thrust_margin " << s_.thrust_margin << " leaves " << envelope_.max_thrust_N
@@ -160,16 +180,60 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
   }
 }
 
-AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatReference& ref) {
+FlatReference PositionLqrController::trackedReference(const StateEstimate& x,
+                                                     const FlatReference& ref, double dt) {
+  if (!shaping_) return ref;
+  using Vec2 = Eigen::Vector2d;
+  const Vec2 off_p = x.p_W.head<2>() - ref.p_W.head<2>();
+  const Vec2 off_v = x.v_W.head<2>() - ref.v_W.head<2>();
+  // The acceleration the vehicle has: the last thrust along the body's b3 (the last command may
+  // point elsewhere while the attitude loop flies a recovery).
+  const double thrust_per_mass = (a_cmd_ + kGravity * Vec3::UnitZ()).norm();
+  const Vec2 off_a = thrust_per_mass * x.R_WB.col(2).head<2>() - ref.a_W.head<2>();
+  if (returning_ && !inner_followed_) {
+    // The attitude loop flies a path of its own (a recovery, possibly seconds of spinning down a
+    // yaw rate): the clipped law brakes meanwhile, and the shaped way back starts again from
+    // the vehicle once the attitude loop follows this loop's target.
+    returning_ = false;
+  } else if (returning_) {
+    shaper_.step(dt);
+    // The shaped reference stays with the vehicle: once the vehicle is off it, it starts again
+    // from the vehicle, or hands over to the linear law if the vehicle is already close.
+    const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+    if ((off_p - shaper_.offset()).norm() > 0.5 * s_.max_position_error_m ||
+        (off_v - shaper_.velocity()).norm() > v_back) {
+      shaper_.seed(off_p, off_v, off_a);
+      // Already within the clip radius: the linear law's range.
+      if (off_p.norm() <= s_.max_position_error_m) returning_ = false;
+    }
+    // Home: once the LQR's command on the shaped reference and on the real one differ by less
+    // than 0.05 m/s^2 (0.3 deg of tilt), hand the real one back.
+    const double gap = K_(0, 1) * shaper_.offset().norm() + K_(0, 2) * shaper_.velocity().norm() +
+                       shaper_.acceleration().norm();
+    if (gap < 0.05) returning_ = false;
+  } else if (inner_followed_ && off_p.norm() > s_.max_position_error_m) {
+    returning_ = true;
+    shaper_.seed(off_p, off_v, off_a);
+  }
+  if (!returning_) return ref;
+  FlatReference r = ref;
+  r.p_W.head<2>() += shaper_.offset();
+  r.v_W.head<2>() += shaper_.velocity();
+  r.a_W.head<2>() += shaper_.acceleration();
+  r.j_W.head<2>() += shaper_.jerk();
+  return r;
+}
+
+AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatReference& goal) {
   AttitudeTarget target;
   target.free_heading = headingFree();
   const bool state_ok = std::isfinite(x.t_s) && x.p_W.allFinite() && x.v_W.allFinite() &&
                         x.R_WB.allFinite() && x.omega_B.allFinite();
-  if (!state_ok || !finite(ref)) {
+  if (!state_ok || !finite(goal)) {
     // Level at the current (or reference) heading with hover thrust: the least surprising
     // command when nothing can be trusted; the integrators keep their values.
     const double psi = x.R_WB.allFinite() ? so3::heading(x.R_WB)
-                                          : (std::isfinite(ref.yaw_rad) ? ref.yaw_rad : 0.0);
+                                          : (std::isfinite(goal.yaw_rad) ? goal.yaw_rad : 0.0);
     target.R_d = so3::desiredAttitude(Vec3::UnitZ(), psi);
     target.thrust_N = mass_kg_ * kGravity;
     a_cmd_.setZero();
@@ -181,6 +245,8 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   t_prev_ = x.t_s;
   have_prev_ = true;
 
+  const bool was_returning = returning_;  // the integral freezes like the other limits, a step late
+  const FlatReference ref = trackedReference(x, goal, dt);
   const Vec3 e_p = x.p_W - ref.p_W;
   const Vec3 e_v = x.v_W - ref.v_W;
   // Anti-windup: an axis whose command was limited last step does not integrate (xy by the
@@ -190,9 +256,10 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   // metres off in y, the x error may sit inside the band for seconds, and an x integral charged
   // meanwhile (measured: 1.4 m/s^2 after a 2.6 m excursion) throws the vehicle 2 m past the
   // reference once it is back. Nor while the attitude loop flies a path of its own (a recovery):
-  // the error then is not this loop's to integrate.
+  // the error then is not this loop's to integrate. Nor horizontally on the shaped way back.
   for (int k = 0; k < 3; ++k) {
-    const bool limited = k < 2 ? sat_horizontal_ || far_horizontal_ : sat_vertical_ || far_vertical_;
+    const bool limited = k < 2 ? sat_horizontal_ || far_horizontal_ || was_returning
+                               : sat_vertical_ || far_vertical_;
     const bool frozen =
         limited || !inner_followed_ || !(std::abs(e_p(k)) <= s_.integral_band_m);
     if (!frozen) integral_(k) += e_p(k) * dt;
@@ -292,6 +359,7 @@ void PositionLqrController::reset() {
   far_vertical_ = far_horizontal_ = false;
   inner_followed_ = true;
   failed_rotor_ = -1;
+  returning_ = false;
   envelope_.max_thrust_N = rotors_ * f_max_N_ * (1.0 - s_.thrust_margin);
 }
 

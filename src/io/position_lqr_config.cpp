@@ -42,7 +42,7 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
               {"xy", "z", "max_tilt_deg", "thrust_margin", "min_thrust_fraction",
                "max_integral_accel_m_s2", "integral_band_m", "max_dt_s", "max_position_error_m",
                "max_feedback_tilt_deg", "max_braking_tilt_deg", "return_speed_m_s",
-               "return_gain_per_s", "rotor_drag_feedforward"});
+               "return_gain_per_s", "return_jerk_m_s3", "rotor_drag_feedforward"});
   ifPresent(root, "", "xy", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.xy); });
   ifPresent(root, "", "z", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.z); });
   ifPresent(root, "", "max_tilt_deg",
@@ -64,6 +64,8 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
             [&](auto& v, auto& f) { s.return_speed_m_s = rd.number(v, f); });
   ifPresent(root, "", "return_gain_per_s",
             [&](auto& v, auto& f) { s.return_gain_per_s = rd.number(v, f); });
+  ifPresent(root, "", "return_jerk_m_s3",
+            [&](auto& v, auto& f) { s.return_jerk_m_s3 = rd.number(v, f); });
   ifPresent(root, "", "max_feedback_tilt_deg",
             [&](auto& v, auto& f) { s.max_feedback_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "rotor_drag_feedforward",

@@ -40,6 +40,7 @@ void expectSame(const PositionLqrSettings& a, const PositionLqrSettings& b) {
   EXPECT_NEAR(a.max_braking_tilt_rad, b.max_braking_tilt_rad, 1e-12);
   EXPECT_DOUBLE_EQ(a.return_speed_m_s, b.return_speed_m_s);
   EXPECT_DOUBLE_EQ(a.return_gain_per_s, b.return_gain_per_s);
+  EXPECT_DOUBLE_EQ(a.return_jerk_m_s3, b.return_jerk_m_s3);
   EXPECT_EQ(a.rotor_drag_feedforward, b.rotor_drag_feedforward);
 }
 
@@ -64,6 +65,7 @@ max_position_error_m: 2
 max_feedback_tilt_deg: 12
 return_speed_m_s: 2.5
 return_gain_per_s: 1.5
+return_jerk_m_s3: 2.5
 rotor_drag_feedforward: false
 )",
                                                        "inline");
@@ -83,6 +85,7 @@ rotor_drag_feedforward: false
   EXPECT_NEAR(s.max_feedback_tilt_rad, 12 * M_PI / 180, 1e-12);
   EXPECT_EQ(s.return_speed_m_s, 2.5);
   EXPECT_EQ(s.return_gain_per_s, 1.5);
+  EXPECT_EQ(s.return_jerk_m_s3, 2.5);
   EXPECT_FALSE(s.rotor_drag_feedforward);
   // The weights are what the gains are computed from.
   const Eigen::RowVector3d K = axisLqrGain(s.xy);
@@ -111,6 +114,8 @@ TEST(PositionLqrConfig, BadInputNamesFieldValueAndLine) {
   e = errorOf("return_speed_m_s: -2\n");
   EXPECT_NE(e.find("test.yaml:1: return_speed_m_s: must be finite and >= 0, got -2"),
             std::string::npos) << e;
+  e = errorOf("return_jerk_m_s3: -1\n");
+  EXPECT_NE(e.find("return_jerk_m_s3"), std::string::npos) << e;
   e = errorOf("return_gain_per_s: 0\n");
   EXPECT_NE(e.find("test.yaml:1: return_gain_per_s: must be positive"), std::string::npos) << e;
   e = errorOf("xy: [1, 2\n");

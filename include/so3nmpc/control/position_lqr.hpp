@@ -10,6 +10,7 @@
 #include <string>
 
 #include "so3nmpc/control/cascade.hpp"
+#include "so3nmpc/control/return_shaper.hpp"
 #include "so3nmpc/core/types.hpp"
 #include "so3nmpc/model/vehicle.hpp"
 
@@ -75,6 +76,18 @@ struct PositionLqrSettings {
   /// turns from speeding up to braking at under 0.5 rad/s: at the LQR's gain the flip's return
   /// flight turned at 0.84 rad/s and no longer counted as recovered.
   double return_gain_per_s = 3.0;
+  /// Jerk bound of the shaped way back [m/s^3] (control/return_shaper.hpp): once the vehicle is
+  /// beyond max_position_error_m horizontally and the attitude loop follows this loop's
+  /// target, the loop tracks a reference of its own, seeded at the vehicle (position, velocity,
+  /// the acceleration its thrust gives) and re-seeded when the vehicle is off it (half the clip
+  /// radius, or v_back), that flies home at return_speed_m_s with 3/4 of
+  /// max_feedback_tilt_rad's acceleration (up to max_braking_tilt_rad's for a speed the way back
+  /// does not want, beyond 2 v_back) and velocity gain return_gain_per_s; its acceleration and
+  /// jerk are fed forward. The tilt then turns at about this / g. While the attitude loop flies
+  /// a recovery of its own the clipped law (with its braking) applies. 0: off (the cruise law
+  /// above flies back). Measured (flip_recovery): recovery 1.14 -> 0.56 s, with the sideways
+  /// excursion 2.8 -> 5.0 m; the 103-case sweep unchanged (77 home).
+  double return_jerk_m_s3 = 3.0;
   /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with
   /// c = sum over rotors of rotor_drag_coefficient * w_hover (the vehicle's blade-flapping
   /// drag, linear in the airspeed perpendicular to b3). Without it the drag of a 1.9 m/s spiral
@@ -136,8 +149,14 @@ class PositionLqrController final : public PositionController {
   bool verticalSaturated() const { return sat_vertical_; }
   bool horizontalSaturated() const { return sat_horizontal_; }
   bool headingFree() const { return failed_rotor_ >= 0; }
+  /// Whether the last step tracked the shaped way back (see return_jerk_m_s3).
+  bool returning() const { return returning_; }
 
  private:
+  /// The reference the LQR tracks this step: `ref`, or its horizontal part replaced by the
+  /// shaped way back.
+  FlatReference trackedReference(const StateEstimate& x, const FlatReference& ref, double dt);
+
   PositionLqrSettings s_;
   double mass_kg_;
   Vec3 omega_max_;
@@ -158,6 +177,9 @@ class PositionLqrController final : public PositionController {
   bool far_vertical_ = false, far_horizontal_ = false;
   bool inner_followed_ = true;
   int failed_rotor_ = -1;
+  bool shaping_ = false;  ///< return_jerk_m_s3 > 0
+  ReturnShaper shaper_;
+  bool returning_ = false;
 };
 
 }  // namespace so3nmpc

@@ -344,7 +344,8 @@ namespace {
 // max_position_error_m and the horizontal PD feedback tilts the thrust by at most
 // max_feedback_tilt; close to the reference it is the plain linear law.
 TEST(PositionLqr, FarFromTheReferenceTheFeedbackIsBounded) {
-  const PositionLqrSettings s;
+  PositionLqrSettings s;
+  s.return_jerk_m_s3 = 0.0;  // the unshaped laws (the shaped way back is tested below)
   const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
   // 5 m sideways at rest: the tilt the feedback asks for is the bound, pointing back.
   PositionLqrController c(firefly(), s);
@@ -485,7 +486,8 @@ TEST(PositionLqr, FastVehiclesBrakeWithTheBrakingTilt) {
 // (at half the feedback tilt's acceleration) to v_back by the clip radius, capped at
 // return_speed_m_s; speeding up is not braking, so it stays at the feedback tilt.
 TEST(PositionLqr, FarOutTheFlightBackCruises) {
-  const PositionLqrSettings s;
+  PositionLqrSettings s;
+  s.return_jerk_m_s3 = 0.0;  // the cruise law, not the shaped way back
   const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
   const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
   const double a_brake = 0.5 * kGravity * std::tan(s.max_feedback_tilt_rad);
@@ -550,15 +552,91 @@ TEST(PositionLqr, TheCruiseComesHomeSoonerAndLevel) {
   };
   PositionLqrSettings plain;
   plain.return_speed_m_s = 0.0;
+  plain.return_jerk_m_s3 = 0.0;
+  PositionLqrSettings cruise;
+  cruise.return_jerk_m_s3 = 0.0;
   double rate_plain = 0.0, rate = 0.0, over = 0.0;
   const double t_plain = fly(plain, &rate_plain, &over);
-  const double t_cruise = fly(PositionLqrSettings{}, &rate, &over);
+  const double t_cruise = fly(cruise, &rate, &over);
   std::printf("home from 20 m: plain %.2f s, cruise %.2f s (max thrust turn %.2f rad/s, plain "
               "%.2f; overshoot %.2f m)\n", t_plain, t_cruise, rate, rate_plain, over);
   ASSERT_TRUE(std::isfinite(t_cruise));
   EXPECT_LT(t_cruise, 0.8 * t_plain);
   EXPECT_LT(over, 0.3);
   EXPECT_LE(rate, rate_plain + 0.05);
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// The shaped way back, closed loop on a point mass (the attitude taken as commanded, so the
+// thrust direction's turn rate is the commanded one): thrown 1.2 m off at 2.6 m/s outward (the
+// flip's sideways speed) or left 3 m off at rest, it comes home (within 0.1 m, slower than
+// 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted at most 9 deg, where the
+// unshaped cruise law turns it at more than 1.2 rad/s (measured 1.26-1.28; shaped 0.32-0.53).
+TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
+  struct Result {
+    double home_s = std::numeric_limits<double>::infinity();
+    double max_rate = 0.0, max_tilt = 0.0;
+    double max_rate_s = 0.0;  ///< when
+    bool returned = false;
+  };
+  const auto fly = [](const PositionLqrSettings& st, const Vec3& p0, const Vec3& v0) {
+    PositionLqrController c(firefly(), st);
+    Vec3 p = p0, v = v0;
+    const double dt = 0.005;
+    Vec3 b3_prev = Vec3::UnitZ();
+    Mat3 R = Mat3::Identity();
+    Result r;
+    for (int k = 0; k < 4000; ++k) {
+      const double t = k * dt;
+      StateEstimate xk = state(t, p, v);
+      xk.R_WB = R;  // the attitude as commanded
+      const AttitudeTarget a = c.update(xk, hoverReference(Vec3::Zero()));
+      R = a.R_d;
+      r.returned = r.returned || c.returning();
+      const Vec3 b3 = a.R_d.col(2);
+      if (k > 10) {  // after the first 50 ms (the seed's first steps: 0.57 rad/s for 10 ms)
+        const double rate = std::acos(std::min(1.0, b3.dot(b3_prev))) / dt;
+        if (rate > r.max_rate) r.max_rate_s = t;
+        r.max_rate = std::max(r.max_rate, rate);
+      }
+      r.max_tilt = std::max(r.max_tilt, std::acos(std::min(1.0, b3.z())));
+      b3_prev = b3;
+      v += dt * (a.thrust_N / firefly().mass() * b3 - kGravity * Vec3::UnitZ());
+      p += dt * v;
+      if (p.norm() < 0.1 && v.norm() < 0.1) {
+        r.home_s = t;
+        break;
+      }
+    }
+    return r;
+  };
+  const PositionLqrSettings shaped;
+  PositionLqrSettings cruise;
+  cruise.return_jerk_m_s3 = 0.0;
+  for (const auto& [p0, v0] : {std::pair{Vec3(0, -1.2, 0), Vec3(0, -2.6, 0)},
+                               std::pair{Vec3(3.0, 0, 0), Vec3(0, 0, 0)}}) {
+    const Result a = fly(shaped, p0, v0);
+    const Result b = fly(cruise, p0, v0);
+    std::printf("from (%.1f, %.1f) m at (%.1f, %.1f) m/s: shaped home in %.2f s, max thrust turn "
+                "%.2f rad/s (at %.2f s), max tilt %.1f deg; cruise law %.2f s, %.2f rad/s\n",
+                p0.x(), p0.y(), v0.x(), v0.y(), a.home_s, a.max_rate, a.max_rate_s,
+                a.max_tilt * 180 / M_PI,
+                b.home_s, b.max_rate);
+    EXPECT_TRUE(a.returned);
+    EXPECT_FALSE(b.returned);
+    EXPECT_LT(a.home_s, 12.0);
+    EXPECT_LT(a.max_rate, 0.6);
+    EXPECT_LT(a.max_tilt, 9.0 * M_PI / 180);
+    EXPECT_GT(b.max_rate, 1.2);
+  }
+  PositionLqrSettings bad;
+  bad.return_jerk_m_s3 = -1.0;
+  EXPECT_NE(validate(bad).find("return_jerk_m_s3"), std::string::npos);
 }
 
 }  // namespace
