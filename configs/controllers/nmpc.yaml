@@ -62,7 +62,7 @@
 #     saving_boost_fraction          -             (0, 2]                 1.0
 #     saving_boost_band_deg          deg           [0, 180]               10
 #     cone_margin                    -             >= 0                   0.1
-#     coast_start_angle_deg          deg           [0, 90) (0 = off)      0
+#     coast_start_angle_deg          deg           [0, 90) (0 = off)      10
 #     coast_end_angle_deg            deg           [start, 90)            30
 #     coast_rate_rad_s               rad/s         > 0                    4
 #     coast_thrust_fraction          -             (0, 1]                 0.9
@@ -155,10 +155,13 @@ governor:
   saving_boost_band_deg: 10.0
   cone_margin: 0.1
   # Coasting through level at full collective near the end of a flip (start angle 0: off).
-  # Measured on flip_recovery (with the replan below): on at 10 / 30 deg, 1.89 m lost instead of
-  # 1.94 m, but the overshoot leaves the vehicle where its return flight turns faster than
-  # 0.5 rad/s, so recovery_time_s goes from 1.14 to 1.91 s; hence off.
-  coast_start_angle_deg: 0.0
+  # Measured on flip_recovery: at 10 / 30 deg 1.89 m lost instead of 1.94 m, level 1.08 s after
+  # the flip, 2.2 m sideways at most instead of 3.4 m (the overshoot past level brakes the
+  # sideways speed); 100-case sweep: 77 of 103 home either way. (Before the position loop's
+  # shaped way back the overshoot left the vehicle where its return flight turned faster than
+  # 0.5 rad/s: recovery 1.91 s.) With noise and a 5 ms delay: 2.05 m, recovery 1.62 s (0.90 s
+  # off).
+  coast_start_angle_deg: 10.0
   coast_end_angle_deg: 30.0
   coast_rate_rad_s: 4.0
   coast_thrust_fraction: 0.9

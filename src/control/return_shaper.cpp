@@ -55,8 +55,7 @@ double ReturnShaper::accelLimit(const Vec2& d, const Vec2& u, double speed) cons
   const double too_fast = std::max(0.0, toward - speed);
   const double away = std::max(0.0, -toward);
   const double excess = std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
-  const double f =
-      std::clamp((excess - 2.0 * s_.excess_speed_m_s) / s_.excess_speed_m_s, 0.0, 1.0);
+  const double f = std::clamp((excess - s_.excess_speed_m_s) / s_.excess_speed_m_s, 0.0, 1.0);
   return s_.accel_m_s2 + (s_.braking_accel_m_s2 - s_.accel_m_s2) * f;
 }
 

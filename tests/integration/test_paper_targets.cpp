@@ -56,21 +56,18 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   EXPECT_FALSE(m.crashed);
   EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
   EXPECT_EQ(m.command_violations, 0);
-  // Not yet the paper's 1.8 m (see the disabled test below); measured 1.94 m with the re-plan on
-  // the state jump (2.01 m without, 2.69 m with the mid-range collective, 3.7-5 m with the first
-  // governor). The floor of this plant (motor lag) is 1.74 m (tools/flip_floor.py).
-  EXPECT_LE(m.altitude_loss_m, 2.0);
-  // On its way back by the end: the flip throws it sideways at 2.6 m/s and the shaped way back
-  // brakes that at 6 deg of tilt (so the recovery stays recovered: 0.56 s), out to 5.0 m, and
-  // flies home level (measured 4.8 m off at t = 5 s, closing at 0.6 m/s; with the unshaped
-  // cruise law, return_jerk_m_s3 = 0: 2.8 m out, 1.9 m off at t = 5 s, recovery 1.14 s).
-  const LogRow& last = r.log.rows.back();
-  const Vec3 off = last.p_W - Vec3(0, 0, 5);
-  EXPECT_LT(off.norm(), 5.5);
-  EXPECT_LT(last.v_W.dot(off.normalized()), -0.3);
+  // Not yet the paper's 1.8 m (see the disabled test below); measured 1.89 m with the coast
+  // through level (1.94 m without, 2.01 m also without the re-plan on the state jump, 2.69 m with
+  // the mid-range collective, 3.7-5 m with the first governor). The floor of this plant (motor
+  // lag) is 1.74 m (tools/flip_floor.py).
+  EXPECT_LE(m.altitude_loss_m, 1.9);
+  // Home by the end: the flip throws it sideways at 2.6 m/s; the coast's overshoot past level
+  // brakes most of that (2.2 m out at most) and the shaped way back flies home level (measured
+  // 0.14 m off at t = 5 s; without the coast 3.4 m out and 2.0 m off at t = 5 s).
+  EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 1.0);
 }
 
-// Disabled: the cascade loses 1.94 m, not yet the paper's 1.8 m, which is 0.06 m above the
+// Disabled: the cascade loses 1.89 m, not yet the paper's 1.8 m, which is 0.06 m above the
 // 1.74 m floor a minimum-altitude-loss trajectory optimisation finds for this plant (issue 4
 // stays open; docs/formulation.md, section 5, says where the 0.20 m go).
 TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {

@@ -23,9 +23,11 @@
 // overshoot of note: 6 cm after 20 m at 4 m/s). The braking profile plans with 0.8 a_max so the
 // jerk-limited turn from speeding up to braking fits. a_lim is a_max, raised toward
 // braking_accel while the offset's velocity is faster than the way back wants (too fast toward
-// the goal, away from it or sideways) by more than twice excess_speed (fully at three times
-// that): a vehicle thrown at 10 m/s brakes instead of sliding 30 m, while the flip's 2.6 m/s
-// sideways is braked at a_max and stays under 10 deg of tilt. The jerk bound grows with the
+// the goal, away from it or sideways) by more than excess_speed (fully at twice that): a
+// vehicle thrown at 10 m/s brakes instead of sliding 30 m. (Measured on flip_recovery, which
+// throws the vehicle sideways at 2.6 m/s: starting the raise at 2 excess_speed instead keeps
+// the tilt under 7 deg, level 0.56 s after the flip, but the vehicle goes 5.0 m out instead of
+// 3.4 m, level 0.95 s after it; at 0.5 excess_speed 2.5 m and 1.38 s.) The jerk bound grows with the
 // acceleration bound in use (and the acceleration there is), so reaching or leaving the
 // braking acceleration takes no longer than reaching a_max.
 #include <Eigen/Core>

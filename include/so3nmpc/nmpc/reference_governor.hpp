@@ -127,8 +127,9 @@ struct GovernorSettings {
   /// holds the body rate with every rotor at f_max, until the tilt (now past level) reaches
   /// coast_end_angle_rad or |T_d| drops; then the usual plan brakes it back. Braking the last
   /// degrees of a flip costs collective exactly while it matters most: the minimum-altitude-loss
-  /// flip (tools/flip_floor.py) passes level at ~3 rad/s at full thrust. 0 = off.
-  double coast_start_angle_rad = 0.0;
+  /// flip (tools/flip_floor.py) passes level at ~3 rad/s at full thrust. 0 = off. Measured on
+  /// flip_recovery: 1.89 m lost instead of 1.94 m (configs/controllers/nmpc.yaml).
+  double coast_start_angle_rad = 10.0 * M_PI / 180.0;
   double coast_end_angle_rad = 30.0 * M_PI / 180.0;
   double coast_rate_rad_s = 4.0;
   double coast_thrust_fraction = 0.9;

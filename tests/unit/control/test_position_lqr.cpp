@@ -573,10 +573,10 @@ namespace so3nmpc {
 namespace {
 
 // The shaped way back, closed loop on a point mass (the attitude taken as commanded, so the
-// thrust direction's turn rate is the commanded one): thrown 1.2 m off at 2.6 m/s outward (the
-// flip's sideways speed) or left 3 m off at rest, it comes home (within 0.1 m, slower than
+// thrust direction's turn rate is the commanded one): thrown 1.2 m off at 1.5 m/s outward (below
+// the speed that brakes harder) or left 3 m off at rest, it comes home (within 0.1 m, slower than
 // 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted at most 9 deg, where the
-// unshaped cruise law turns it at more than 1.2 rad/s (measured 1.26-1.28; shaped 0.32-0.53).
+// unshaped cruise law turns it at more than 1.2 rad/s (measured 1.26-1.50; shaped 0.32-0.44).
 TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
   struct Result {
     double home_s = std::numeric_limits<double>::infinity();
@@ -618,7 +618,7 @@ TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
   const PositionLqrSettings shaped;
   PositionLqrSettings cruise;
   cruise.return_jerk_m_s3 = 0.0;
-  for (const auto& [p0, v0] : {std::pair{Vec3(0, -1.2, 0), Vec3(0, -2.6, 0)},
+  for (const auto& [p0, v0] : {std::pair{Vec3(0, -1.2, 0), Vec3(0, -1.5, 0)},
                                std::pair{Vec3(3.0, 0, 0), Vec3(0, 0, 0)}}) {
     const Result a = fly(shaped, p0, v0);
     const Result b = fly(cruise, p0, v0);

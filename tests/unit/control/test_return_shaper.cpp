@@ -49,11 +49,11 @@ TEST(ReturnShaper, FromFarAtRestItCruisesHomeWithinItsBounds) {
   EXPECT_LT(f.overshoot, 0.1);
 }
 
-// Thrown outward at 2.6 m/s (the flip's sideways speed): below twice the excess speed it brakes
-// at the cruise acceleration, turns around and comes home.
+// Thrown outward at 1.5 m/s: below the excess speed it brakes at the cruise acceleration and
+// jerk, turns around and comes home.
 TEST(ReturnShaper, ASlowOutwardSpeedIsBrakedAtTheCruiseAcceleration) {
   const ReturnShaperSettings s;
-  const Flight f = fly(s, Vec2(-0.6, 0.0), Vec2(-2.6, 0.0), Vec2::Zero());
+  const Flight f = fly(s, Vec2(-0.6, 0.0), Vec2(-1.5, 0.0), Vec2::Zero());
   EXPECT_LT(f.arrived_s, 10.0);
   EXPECT_LE(f.max_accel, s.accel_m_s2 + 1e-9);
   EXPECT_LE(f.max_jerk, s.jerk_m_s3 + 1e-9);

@@ -413,9 +413,9 @@ TEST(ReferenceGovernor, SavingScheduleStillBrakesAYawSpinUpsideDown) {
 
 // Coasting through level: once the tilt left is small, the rate moderate and |T_d| near the
 // rotors' sum, the plan holds the body rate with every rotor at f_max, keeps doing so past level
-// up to the end angle, and only once per engagement; off at the default.
+// up to the end angle, and only once per engagement; on at the default (10 / 30 deg).
 TEST(ReferenceGovernor, CoastsThroughLevelAtFullCollectiveOncePerEngagement) {
-  EXPECT_EQ(GovernorSettings{}.coast_start_angle_rad, 0.0);
+  EXPECT_NEAR(GovernorSettings{}.coast_start_angle_rad, 10.0 * kDeg, 1e-12);
   GovernorSettings s;
   s.coast_start_angle_rad = 10.0 * kDeg;
   s.coast_end_angle_rad = 30.0 * kDeg;
