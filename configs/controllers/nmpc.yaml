@@ -166,8 +166,9 @@ governor:
   coast_rate_rad_s: 4.0
   coast_thrust_fraction: 0.9
   # R_U on the governor's nodes is multiplied by this (1: as elsewhere). 10 with the coast and
-  # the plan shares 0.5 / 0.4: 1.82 m lost on flip_recovery, but recovery 2.0 s; 10 with those
-  # shares and no coast: 63 of the 100-case sweep's 103 home instead of 77; hence 1.
+  # the plan shares 0.5 / 0.4 (boost band 5 deg, lead 15 ms): 1.82 m lost on flip_recovery,
+  # recovery 1.0 s, but 63 of the 100-case sweep's 103 home instead of 77 (the shares alone with
+  # the coast: 1.85 m, 74 home); hence 1.
   input_weight_factor: 1.0
 
 # 0: measured from the state estimates' time stamps.

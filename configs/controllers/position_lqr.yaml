@@ -87,14 +87,18 @@ max_braking_tilt_deg: 30.0
 # before the clip radius, up to 4 m/s, with a velocity gain of 3/s (blended into the LQR's over
 # the first metre) so the thrust turns slowly enough for a recovery to stay 'at rest'. A sweep
 # case thrown 15-24 m off no longer crawls home at 1.6 m/s (103-case sweep: 72 -> 77 home within
-# 10 s). return_speed_m_s at or below 1.6: the plain clipped law.
+# 10 s). return_speed_m_s at or below 1.6 with return_jerk_m_s3 0: the plain clipped law.
 return_speed_m_s: 4.0
 return_gain_per_s: 3.0
-# The way back is shaped (control/return_shaper.hpp): beyond the clip radius the loop tracks a
-# reference of its own, seeded at the vehicle, that flies home at return_speed_m_s, accelerates
-# at max_feedback_tilt_deg's acceleration (max_braking_tilt_deg's to stop a speed the way back
-# does not want) and turns with at most this jerk; the tilt then turns at about jerk / g
-# (0.3 rad/s), so a recovery stays recovered on the way home. 0: the cruise law above.
+# The way back is shaped (control/return_shaper.hpp): beyond the clip radius, or handed back off
+# the reference by a recovery of the attitude loop, the loop tracks a reference of its own,
+# seeded at the vehicle, that flies home at return_speed_m_s, accelerates at 3/4 of
+# max_feedback_tilt_deg's acceleration (raised toward max_braking_tilt_deg's to stop a speed the
+# way back does not want) and turns with at most this jerk (more while braking hard); cruising,
+# the tilt then turns at about jerk / g (0.3 rad/s), so a recovery stays recovered on the way
+# home. Measured on flip_recovery: level 1.08 s after the flip (1.14 s before, only by timing;
+# with noise and a 5 ms delay 1.23 s instead of 3.84 s). 0: the cruise law above (which then
+# is the only place return_speed_m_s at or below 1.6 means the plain clipped law).
 return_jerk_m_s3: 3.0
 # The rotors' blade-flapping drag (c = sum c_rotor w_hover, linear in the airspeed in the rotor
 # plane) on the reference velocity is fed forward: without it the 1.9 m/s spiral trails the

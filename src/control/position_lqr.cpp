@@ -211,10 +211,16 @@ FlatReference PositionLqrController::trackedReference(const StateEstimate& x,
     const double gap = K_(0, 1) * shaper_.offset().norm() + K_(0, 2) * shaper_.velocity().norm() +
                        shaper_.acceleration().norm();
     if (gap < 0.05) returning_ = false;
-  } else if (inner_followed_ && off_p.norm() > s_.max_position_error_m) {
+  } else if (inner_followed_ &&
+             (off_p.norm() > s_.max_position_error_m ||
+              (!followed_before_ && (off_p.norm() > 0.1 || off_v.norm() > 0.3)))) {
+    // Far off, or handed back by a recovery of the attitude loop off the reference: inside the
+    // clip radius too the LQR would meet that error head-on (measured: a noisy flip left 0.9 m
+    // off at 1.7 m/s turned the thrust at 1.2 rad/s).
     returning_ = true;
     shaper_.seed(off_p, off_v, off_a);
   }
+  followed_before_ = inner_followed_;
   if (!returning_) return ref;
   FlatReference r = ref;
   r.p_W.head<2>() += shaper_.offset();
@@ -241,12 +247,15 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   }
 
   double dt = have_prev_ ? x.t_s - t_prev_ : 0.0;
+  // The shaped reference moves on even over a long step (a slow loop, a gap), by at most
+  // max_dt_s: frozen, it would hold the vehicle where it was seeded.
+  const double shaper_dt = dt > 0.0 ? std::min(dt, s_.max_dt_s) : 0.0;
   if (!(dt > 0.0 && dt <= s_.max_dt_s)) dt = 0.0;
   t_prev_ = x.t_s;
   have_prev_ = true;
 
   const bool was_returning = returning_;  // the integral freezes like the other limits, a step late
-  const FlatReference ref = trackedReference(x, goal, dt);
+  const FlatReference ref = trackedReference(x, goal, shaper_dt);
   const Vec3 e_p = x.p_W - ref.p_W;
   const Vec3 e_v = x.v_W - ref.v_W;
   // Anti-windup: an axis whose command was limited last step does not integrate (xy by the
@@ -358,6 +367,7 @@ void PositionLqrController::reset() {
   sat_vertical_ = sat_horizontal_ = false;
   far_vertical_ = far_horizontal_ = false;
   inner_followed_ = true;
+  followed_before_ = true;
   failed_rotor_ = -1;
   returning_ = false;
   envelope_.max_thrust_N = rotors_ * f_max_N_ * (1.0 - s_.thrust_margin);

@@ -60,10 +60,16 @@ double ReturnShaper::accelLimit(const Vec2& d, const Vec2& u, double speed) cons
 }
 
 void ReturnShaper::seed(const Vec2& d, const Vec2& u, const Vec2& w) {
+  j_.setZero();
+  if (!(d.allFinite() && u.allFinite())) {  // nothing to shape from: at the goal
+    d_.setZero();
+    u_.setZero();
+    w_.setZero();
+    return;
+  }
   d_ = d;
   u_ = u;
-  w_ = clipNorm(w, accelLimit(d, u, speedToward(d.norm())));
-  j_.setZero();
+  w_ = w.allFinite() ? clipNorm(w, accelLimit(d, u, speedToward(d.norm()))) : Vec2(Vec2::Zero());
 }
 
 void ReturnShaper::step(double dt) {

@@ -115,7 +115,8 @@ TEST(PositionLqrConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("test.yaml:1: return_speed_m_s: must be finite and >= 0, got -2"),
             std::string::npos) << e;
   e = errorOf("return_jerk_m_s3: -1\n");
-  EXPECT_NE(e.find("return_jerk_m_s3"), std::string::npos) << e;
+  EXPECT_NE(e.find("test.yaml:1: return_jerk_m_s3: must be finite and >= 0, got -1"),
+            std::string::npos) << e;
   e = errorOf("return_gain_per_s: 0\n");
   EXPECT_NE(e.find("test.yaml:1: return_gain_per_s: must be positive"), std::string::npos) << e;
   e = errorOf("xy: [1, 2\n");

@@ -70,23 +70,27 @@ struct PositionLqrSettings {
   /// the clip radius) up to this, so it comes in to the clip radius at v_back and the linear law
   /// takes over; the braking tilt is for a speed above that target (or away from, or across,
   /// the way back), not for the target itself. At or below v_back: the plain clipped law
-  /// (1.6 m/s). Measured (103-case sweep): 5 more cases home within the 10 s window.
+  /// (1.6 m/s). Measured (103-case sweep): 5 more cases home within the 10 s window. With the
+  /// shaped way back on (return_jerk_m_s3 > 0) this is its cruise speed instead.
   double return_speed_m_s = 4.0;
   /// Velocity gain of that cruise [1/s] (the LQR's own, 6.3/s, if lower). Low, so the tilt
   /// turns from speeding up to braking at under 0.5 rad/s: at the LQR's gain the flip's return
   /// flight turned at 0.84 rad/s and no longer counted as recovered.
   double return_gain_per_s = 3.0;
   /// Jerk bound of the shaped way back [m/s^3] (control/return_shaper.hpp): once the vehicle is
-  /// beyond max_position_error_m horizontally and the attitude loop follows this loop's
-  /// target, the loop tracks a reference of its own, seeded at the vehicle (position, velocity,
-  /// the acceleration its thrust gives) and re-seeded when the vehicle is off it (half the clip
-  /// radius, or v_back), that flies home at return_speed_m_s with 3/4 of
-  /// max_feedback_tilt_rad's acceleration (up to max_braking_tilt_rad's for a speed the way back
-  /// does not want, beyond 2 v_back) and velocity gain return_gain_per_s; its acceleration and
-  /// jerk are fed forward. The tilt then turns at about this / g. While the attitude loop flies
-  /// a recovery of its own the clipped law (with its braking) applies. 0: off (the cruise law
-  /// above flies back). Measured (flip_recovery): recovery 1.14 -> 0.56 s, with the sideways
-  /// excursion 2.8 -> 5.0 m; the 103-case sweep unchanged (77 home).
+  /// beyond max_position_error_m horizontally, or the attitude loop hands control back after a
+  /// recovery of its own with the vehicle off the reference (0.1 m or 0.3 m/s), and the
+  /// attitude loop follows this loop's target, the loop tracks a reference of its own, seeded
+  /// at the vehicle (position, velocity, the acceleration its thrust gives) and re-seeded when
+  /// the vehicle is off it (half the clip radius, or v_back), that flies home at
+  /// return_speed_m_s with 3/4 of max_feedback_tilt_rad's acceleration (raised toward
+  /// max_braking_tilt_rad's for a speed the way back does not want, from v_back over it, fully at
+  /// 2 v_back) and velocity gain return_gain_per_s; its acceleration and jerk are fed forward.
+  /// Cruising, the tilt then turns at about this / g (braking hard, faster). While the attitude
+  /// loop flies a recovery of its own the clipped law (with its braking) applies. 0: off (the
+  /// cruise law above flies back). Measured (flip_recovery, coast on): level 1.08 s after the
+  /// flip (1.14 s with the cruise law, and only by timing), 2.2 m sideways at most (2.8 m); with
+  /// noise and 5 ms delay 1.23 s (3.84 s); the 103-case sweep unchanged (77 home).
   double return_jerk_m_s3 = 3.0;
   /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with
   /// c = sum over rotors of rotor_drag_coefficient * w_hover (the vehicle's blade-flapping
@@ -176,6 +180,7 @@ class PositionLqrController final : public PositionController {
   /// The position error was clipped to max_position_error_m last step (per direction).
   bool far_vertical_ = false, far_horizontal_ = false;
   bool inner_followed_ = true;
+  bool followed_before_ = true;  ///< inner_followed_ at the previous step
   int failed_rotor_ = -1;
   bool shaping_ = false;  ///< return_jerk_m_s3 > 0
   ReturnShaper shaper_;

@@ -6,12 +6,13 @@
 // error head-on.
 //
 // Why. The LQR's own answer to a large error is fast: entering its linear range (1 m) at the
-// return speed (1.6 m/s) it turns the tilt at ~1 rad/s (jerk K_pos v ~ 13 m/s^3), and the flip
+// return speed (1.6 m/s) it turns the tilt at ~1.3 rad/s (jerk K_pos v ~ 13 m/s^3), and the flip
 // of flip_recovery then no longer counts as recovered (|omega| < 0.5 rad/s from then on). A
 // rate limit on the LQR's output instead puts a lag inside the loop and makes it limit-cycle
 // (measured: 7-9 of 103 sweep cases never come to rest). Shaping the reference keeps the loop
 // as it is and gives the attitude loop a tilt that turns at about jerk / g (0.3 rad/s at the
-// default 3 m/s^3), with that rate fed forward by differential flatness.
+// default 3 m/s^3 while cruising; more while braking hard, see below), with that rate fed
+// forward by differential flatness.
 //
 // The shaper works on the offset d = p_r - p_goal (and its rates u, w), so a moving goal is
 // followed: per step
@@ -20,16 +21,20 @@
 //   jerk   = k_a (a_des - w),            |jerk|  <= jerk_max,
 // integrated semi-implicitly. Linear near the goal: s^3 + k_a s^2 + k_a k_v s + k_a k_v k_p
 // with k_p = 0.6, k_v = 3, k_a = 6 has poles -0.78 and -2.6 +- 2.7i rad/s (damping 0.7, no
-// overshoot of note: 6 cm after 20 m at 4 m/s). The braking profile plans with 0.8 a_max so the
+// overshoot of note: under 10 cm after 20 m at 4 m/s, tested). The braking profile plans with
+// 0.8 a_max so the
 // jerk-limited turn from speeding up to braking fits. a_lim is a_max, raised toward
 // braking_accel while the offset's velocity is faster than the way back wants (too fast toward
 // the goal, away from it or sideways) by more than excess_speed (fully at twice that): a
-// vehicle thrown at 10 m/s brakes instead of sliding 30 m. (Measured on flip_recovery, which
-// throws the vehicle sideways at 2.6 m/s: starting the raise at 2 excess_speed instead keeps
-// the tilt under 7 deg, level 0.56 s after the flip, but the vehicle goes 5.0 m out instead of
-// 3.4 m, level 0.95 s after it; at 0.5 excess_speed 2.5 m and 1.38 s.) The jerk bound grows with the
-// acceleration bound in use (and the acceleration there is), so reaching or leaving the
-// braking acceleration takes no longer than reaching a_max.
+// vehicle thrown at 10 m/s brakes instead of sliding 30 m. The jerk bound grows with the
+// acceleration bound in use (and the acceleration there is), up to braking / a_max times
+// jerk_max, so reaching or leaving the braking acceleration takes no longer than reaching a_max:
+// while braking hard the tilt turns faster than jerk_max / g (~1 rad/s from the flip's 2.6 m/s
+// sideways). (Measured on flip_recovery without the governor's coast: raising the braking only
+// from 2 excess_speed keeps the tilt under 7 deg, level 0.56 s after the flip, but the vehicle
+// goes 5.0 m out instead of 3.4 m, level 0.95 s after it; from 0.5 excess_speed 2.5 m and
+// 1.38 s. With the coast, on by default, the overshoot past level brakes most of the sideways
+// speed: 2.2 m, 1.08 s.)
 #include <Eigen/Core>
 #include <string>
 

@@ -329,7 +329,17 @@ TEST(PositionLqr, UpdateIsAllocationFree) {
     sink += c.update(state(0.01 * k, r.p_W + Vec3(0.1, 0, 0), r.v_W), r).thrust_N;
     if (k == 500) c.notifyRotorFailure(2);
   }
+  // The shaped way back too: engaged 4 m off, re-seeded by a jump, dropped while the inner loop
+  // flies its own path, engaged again when it hands back.
   c.reset();
+  for (int k = 0; k < 600; ++k) {
+    const Vec3 p = k < 300 ? Vec3(4.0, 0, 1) : Vec3(-3.0, 2.0, 1);
+    c.innerLoopFollowed(!(k >= 400 && k < 450));
+    sink += c.update(state(0.005 * k, p), hoverReference(Vec3(0, 0, 1))).thrust_N;
+  }
+  EXPECT_TRUE(c.returning());
+  c.reset();
+  EXPECT_FALSE(c.returning());
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(std::isfinite(sink));
 }
@@ -432,7 +442,8 @@ namespace so3nmpc {
 namespace {
 
 // While the attitude loop reports that it did not fly this loop's target (the NMPC's governor is
-// flying a recovery path), nothing integrates; once it follows again, integration resumes.
+// flying a recovery path), nothing integrates; once it follows again, integration resumes (the
+// horizontal axes once the shaped way back from where the recovery left the vehicle is done).
 TEST(PositionLqr, NothingIntegratesWhileTheInnerLoopFliesItsOwnPath) {
   PositionLqrController c(firefly());
   c.innerLoopFollowed(false);
@@ -440,7 +451,20 @@ TEST(PositionLqr, NothingIntegratesWhileTheInnerLoopFliesItsOwnPath) {
   EXPECT_EQ(c.integral(), Vec3::Zero());
   c.innerLoopFollowed(true);
   for (int k = 100; k < 200; ++k) c.update(state(k * 0.005, Vec3(0.3, 0.1, 0.2)), hoverReference(Vec3::Zero()));
-  EXPECT_NEAR(c.integral().x(), 0.3 * 100 * 0.005, 1e-9);
+  // Handed back 0.32 m off, the horizontal way back is shaped (and not integrated); the
+  // vertical axis integrates at once.
+  EXPECT_TRUE(c.returning());
+  EXPECT_EQ(c.integral().x(), 0.0);
+  EXPECT_NEAR(c.integral().z(), 0.2 * 100 * 0.005, 1e-9);
+  // Without the shaped way back, both integrate as soon as the inner loop follows again.
+  PositionLqrSettings unshaped;
+  unshaped.return_jerk_m_s3 = 0.0;
+  PositionLqrController u(firefly(), unshaped);
+  u.innerLoopFollowed(false);
+  for (int k = 0; k < 100; ++k) u.update(state(k * 0.005, Vec3(0.3, 0.1, 0.2)), hoverReference(Vec3::Zero()));
+  u.innerLoopFollowed(true);
+  for (int k = 100; k < 200; ++k) u.update(state(k * 0.005, Vec3(0.3, 0.1, 0.2)), hoverReference(Vec3::Zero()));
+  EXPECT_NEAR(u.integral().x(), 0.3 * 100 * 0.005, 1e-9);
   c.innerLoopFollowed(false);
   c.reset();  // reset forgets the flag
   c.update(state(1.0, Vec3(0.3, 0, 0)), hoverReference(Vec3::Zero()));
@@ -599,7 +623,7 @@ TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
       R = a.R_d;
       r.returned = r.returned || c.returning();
       const Vec3 b3 = a.R_d.col(2);
-      if (k > 10) {  // after the first 50 ms (the seed's first steps: 0.57 rad/s for 10 ms)
+      if (k > 10) {  // after the first 50 ms (the first step turns from level to the seed)
         const double rate = std::acos(std::min(1.0, b3.dot(b3_prev))) / dt;
         if (rate > r.max_rate) r.max_rate_s = t;
         r.max_rate = std::max(r.max_rate, rate);
@@ -637,6 +661,22 @@ TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
   PositionLqrSettings bad;
   bad.return_jerk_m_s3 = -1.0;
   EXPECT_NE(validate(bad).find("return_jerk_m_s3"), std::string::npos);
+}
+
+// A slow loop (60 ms, beyond max_dt_s, where nothing integrates) still flies the shaped way
+// back: the shaped reference moves on by max_dt_s per step instead of standing still.
+TEST(PositionLqr, TheShapedWayBackMovesOnInASlowLoop) {
+  PositionLqrController c(firefly());
+  Vec3 p(3.0, 0, 0), v = Vec3::Zero();
+  const double dt = 0.06;
+  bool home = false;
+  for (int k = 0; k < 500 && !home; ++k) {
+    const AttitudeTarget a = c.update(state(k * dt, p, v), hoverReference(Vec3::Zero()));
+    v += dt * (a.thrust_N / firefly().mass() * a.R_d.col(2) - kGravity * Vec3::UnitZ());
+    p += dt * v;
+    home = p.norm() < 0.1 && v.norm() < 0.1;
+  }
+  EXPECT_TRUE(home) << "at " << p.transpose() << " moving " << v.transpose();
 }
 
 }  // namespace

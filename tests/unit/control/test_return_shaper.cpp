@@ -67,11 +67,37 @@ TEST(ReturnShaper, AFastVehicleBrakesHarder) {
   const Flight f = fly(s, Vec2(8.0, 3.0), Vec2(5.0, -8.0), Vec2::Zero());
   EXPECT_GT(f.max_accel, 2.0 * s.accel_m_s2);
   EXPECT_LE(f.max_accel, s.braking_accel_m_s2 + 1e-9);
+  // The jerk bound grows with the acceleration bound, no further.
+  EXPECT_GT(f.max_jerk, s.jerk_m_s3 + 0.1);
+  EXPECT_LE(f.max_jerk, s.jerk_m_s3 * s.braking_accel_m_s2 / s.accel_m_s2 + 1e-9);
   EXPECT_LT(f.arrived_s, 12.0);
   ReturnShaperSettings weak = s;
   weak.braking_accel_m_s2 = s.accel_m_s2;
   const Flight g = fly(weak, Vec2(8.0, 3.0), Vec2(5.0, -8.0), Vec2::Zero());
   EXPECT_GT(g.max_dist, f.max_dist + 10.0);
+}
+
+// Between the excess speed and twice it (the flip's 2.6 m/s sideways) the braking acceleration
+// is raised part of the way: more than cruising, less than the full braking.
+TEST(ReturnShaper, AMiddlingSpeedBrakesPartOfTheWay) {
+  const ReturnShaperSettings s;
+  const Flight f = fly(s, Vec2(-1.0, 0.0), Vec2(-2.6, 0.0), Vec2::Zero());
+  EXPECT_GT(f.max_accel, s.accel_m_s2 + 0.5);
+  EXPECT_LT(f.max_accel, s.braking_accel_m_s2 - 0.5);
+  EXPECT_LT(f.arrived_s, 12.0);
+  EXPECT_LT(f.overshoot, 0.1);
+}
+
+// A non-finite seed leaves the shaper at the goal, at rest.
+TEST(ReturnShaper, ANonFiniteSeedIsTheGoal) {
+  ReturnShaper r;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  r.seed(Vec2(nan, 1.0), Vec2::Zero(), Vec2::Zero());
+  r.step(0.005);
+  EXPECT_TRUE(r.offset().allFinite());
+  EXPECT_LT(r.offset().norm(), 1e-12);
+  r.seed(Vec2(1.0, 0.0), Vec2::Zero(), Vec2(std::numeric_limits<double>::infinity(), 0.0));
+  EXPECT_EQ(r.acceleration(), Vec2::Zero());
 }
 
 // The seed keeps position and velocity and cuts the acceleration to what applies; a step of
