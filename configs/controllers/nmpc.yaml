@@ -156,11 +156,10 @@ governor:
   cone_margin: 0.1
   # Coasting through level at full collective near the end of a flip (start angle 0: off).
   # Measured on flip_recovery: at 10 / 30 deg 1.89 m lost instead of 1.94 m, level 1.08 s after
-  # the flip, 2.2 m sideways at most instead of 3.4 m (the overshoot past level brakes the
-  # sideways speed); 100-case sweep: 77 of 103 home either way. (Before the position loop's
-  # shaped way back the overshoot left the vehicle where its return flight turned faster than
-  # 0.5 rad/s: recovery 1.91 s.) With noise and a 5 ms delay: 2.05 m, recovery 1.62 s (0.90 s
-  # off).
+  # the flip, at most 2.2 m off (1.2 m sideways) instead of 3.4 m (the overshoot past level
+  # brakes the sideways speed); 100-case sweep: 77 of 103 home either way. (Before the position
+  # loop's shaped way back the overshoot left the vehicle where its return flight turned faster
+  # than 0.5 rad/s: recovery 1.91 s.) With noise and a 5 ms delay: 2.05 m, recovery 1.23 s.
   coast_start_angle_deg: 10.0
   coast_end_angle_deg: 30.0
   coast_rate_rad_s: 4.0

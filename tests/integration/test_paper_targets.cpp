@@ -62,8 +62,8 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   // lag) is 1.74 m (tools/flip_floor.py).
   EXPECT_LE(m.altitude_loss_m, 1.95);
   // Home by the end: the flip throws it sideways at 2.6 m/s; the coast's overshoot past level
-  // brakes most of that (2.2 m out at most) and the shaped way back flies home level (measured
-  // 0.14 m off at t = 5 s; without the coast 3.4 m out and 2.0 m off at t = 5 s).
+  // brakes most of that (at most 2.2 m off, 1.2 m sideways) and the shaped way back flies home level (measured
+  // 0.14 m off at t = 5 s; without the coast 3.4 m off and 2.0 m off at t = 5 s).
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 1.0);
 }
 

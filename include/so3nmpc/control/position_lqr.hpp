@@ -89,7 +89,7 @@ struct PositionLqrSettings {
   /// Cruising, the tilt then turns at about this / g (braking hard, faster). While the attitude
   /// loop flies a recovery of its own the clipped law (with its braking) applies. 0: off (the
   /// cruise law above flies back). Measured (flip_recovery, coast on): level 1.08 s after the
-  /// flip (1.14 s with the cruise law, and only by timing), 2.2 m sideways at most (2.8 m); with
+  /// flip (1.14 s with the cruise law, and only by timing), at most 2.2 m off (2.8 m); with
   /// noise and 5 ms delay 1.23 s (3.84 s); the 103-case sweep unchanged (77 home).
   double return_jerk_m_s3 = 3.0;
   /// Feed the rotor drag of the reference velocity forward: a_ff += (c / m) v_ref,perp, with

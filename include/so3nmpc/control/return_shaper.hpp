@@ -32,7 +32,7 @@
 // while braking hard the tilt turns faster than jerk_max / g (~1 rad/s from the flip's 2.6 m/s
 // sideways). (Measured on flip_recovery without the governor's coast: raising the braking only
 // from 2 excess_speed keeps the tilt under 7 deg, level 0.56 s after the flip, but the vehicle
-// goes 5.0 m out instead of 3.4 m, level 0.95 s after it; from 0.5 excess_speed 2.5 m and
+// goes 5.0 m off (max_position_error_m) instead of 3.4 m, level 0.95 s after it; from 0.5 excess_speed 2.5 m and
 // 1.38 s. With the coast, on by default, the overshoot past level brakes most of the sideways
 // speed: 2.2 m, 1.08 s.)
 #include <Eigen/Core>
