@@ -173,6 +173,6 @@ governor:
 # 0: measured from the state estimates' time stamps.
 control_period_s: 0.0
 # A measured attitude this far from the prepared prediction is re-planned before the feedback
-# (one more preparation in that step). flip_recovery: 2.01 -> 1.94 m lost, recovery 1.14 s; the
-# 100-case sweep unchanged (77 / 103).
+# (one more preparation in that step). flip_recovery (coast off): 2.01 -> 1.94 m lost, recovery
+# 1.14 s; the 100-case sweep unchanged (77 / 103).
 replan_angle_deg: 20.0
