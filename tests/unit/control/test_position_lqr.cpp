@@ -681,3 +681,43 @@ TEST(PositionLqr, TheShapedWayBackMovesOnInASlowLoop) {
 
 }  // namespace
 }  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// A moving goal: started 3 m off the spiral (1.9 m/s), the shaped way back flies onto it (the
+// shaper works on the offset from the goal, so the goal's own motion is fed forward) and hands
+// the spiral back, tracking it within 2 cm afterwards, the thrust turning at under 0.8 rad/s.
+TEST(PositionLqr, TheShapedWayBackJoinsAMovingReference) {
+  PositionLqrSettings st;
+  st.rotor_drag_feedforward = false;  // the point mass has no rotor drag
+  PositionLqrController c(firefly(), st);
+  const SpiralReference spiral;
+  const double dt = 0.005;
+  Vec3 p = spiral.at(0.0).p_W + Vec3(3.0, 0, 0), v = spiral.at(0.0).v_W;
+  bool returned = false, handed_back = false;
+  double max_rate = 0.0, err_after = 0.0;
+  Vec3 b3_prev = Vec3::UnitZ();
+  for (int k = 0; k < 4000; ++k) {
+    const double t = k * dt;
+    const FlatReference r = spiral.at(t);
+    const AttitudeTarget a = c.update(state(t, p, v), r);
+    returned = returned || c.returning();
+    handed_back = handed_back || (returned && !c.returning());
+    const Vec3 b3 = a.R_d.col(2);
+    if (k > 10) max_rate = std::max(max_rate, std::acos(std::min(1.0, b3.dot(b3_prev))) / dt);
+    b3_prev = b3;
+    if (handed_back) err_after = std::max(err_after, (p - r.p_W).norm());
+    v += dt * (a.thrust_N / firefly().mass() * b3 - kGravity * Vec3::UnitZ());
+    p += dt * v;
+  }
+  std::printf("onto the spiral from 3 m off: max thrust turn %.2f rad/s, error after hand-back "
+              "%.3f m\n", max_rate, err_after);
+  EXPECT_TRUE(returned);
+  EXPECT_TRUE(handed_back);
+  EXPECT_LT(err_after, 0.02);
+  EXPECT_LT(max_rate, 0.8);
+}
+
+}  // namespace
+}  // namespace so3nmpc
