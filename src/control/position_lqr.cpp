@@ -154,9 +154,9 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
   for (int k = 0; k < 3; ++k) integral_limit_(k) = s_.max_integral_accel_m_s2 / K_(k, 0);
   envelope_ = thrustEnvelope(vehicle, s_, rotors_);
   if (s_.rotor_drag_feedforward) drag_per_mass_ = linearRotorDragPerMass(vehicle);
-  const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+  v_back_ = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
   shaping_ = s_.return_jerk_m_s3 > 0.0 && std::isfinite(s_.max_position_error_m) &&
-             s_.return_speed_m_s > 0.0 && v_back > 0.0 && std::isfinite(v_back);
+             s_.return_speed_m_s > 0.0 && v_back_ > 0.0 && std::isfinite(v_back_);
   if (shaping_) {
     ReturnShaperSettings r;
     r.cruise_speed_m_s = s_.return_speed_m_s;
@@ -167,7 +167,7 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
     r.accel_m_s2 = 0.75 * kGravity * std::tan(tilt);
     r.braking_accel_m_s2 =
         kGravity * std::tan(std::max(tilt, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));
-    r.excess_speed_m_s = v_back;
+    r.excess_speed_m_s = v_back_;
     r.jerk_m_s3 = s_.return_jerk_m_s3;
     r.velocity_gain_per_s = s_.return_gain_per_s;
     shaper_ = ReturnShaper(r);
@@ -199,9 +199,8 @@ FlatReference PositionLqrController::trackedReference(const StateEstimate& x,
     shaper_.step(dt);
     // The shaped reference stays with the vehicle: once the vehicle is off it, it starts again
     // from the vehicle, or hands over to the linear law if the vehicle is already close.
-    const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
     if ((off_p - shaper_.offset()).norm() > 0.5 * s_.max_position_error_m ||
-        (off_v - shaper_.velocity()).norm() > v_back) {
+        (off_v - shaper_.velocity()).norm() > v_back_) {
       shaper_.seed(off_p, off_v, off_a);
       // Already within the clip radius: the linear law's range.
       if (off_p.norm() <= s_.max_position_error_m) returning_ = false;
@@ -288,7 +287,7 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   // The clipped law is velocity tracking of v_back toward the reference; beyond the clip
   // radius track a faster speed that can still be braked at the feedback tilt (a margin for
   // the velocity loop's lag) so as to reach the clip radius at v_back.
-  const double v_back = K_(0, 1) / K_(0, 2) * s_.max_position_error_m;
+  const double v_back = v_back_;
   const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
   Eigen::Vector2d u_back = Eigen::Vector2d::Zero();  // toward the reference
   double speed_back = 0.0;                           // the cruise's target speed
@@ -316,14 +315,8 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
     const double vertical = std::max(0.0, ref.a_W.z() + a_int.z() + a_pd.z() + kGravity);
     // Braking a speed above the return speed may tilt more (see the setting). Cruising back,
     // only what is too fast toward the reference, away from it or sideways counts.
-    double speed_error = e_v.head<2>().norm();
-    if (cruise) {
-      const double toward = e_v.head<2>().dot(u_back);
-      const double sideways = (e_v.head<2>() - toward * u_back).norm();
-      const double too_fast = std::max(0.0, toward - speed_back);
-      const double away = std::max(0.0, -toward);
-      speed_error = std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
-    }
+    const double speed_error = cruise ? unwantedSpeed(e_v.head<2>(), u_back, speed_back)
+                                      : e_v.head<2>().norm();
     const double excess = std::isfinite(v_back) && v_back > 0.0
                               ? std::clamp((speed_error - v_back) / v_back, 0.0, 1.0)
                               : 0.0;

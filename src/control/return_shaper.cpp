@@ -47,14 +47,22 @@ double ReturnShaper::speedToward(double dist) const {
                    std::sqrt(2.0 * kBrakingShare * s_.accel_m_s2 * dist)});
 }
 
-double ReturnShaper::accelLimit(const Vec2& d, const Vec2& u, double speed) const {
-  const double dist = d.norm();
-  const Vec2 home = dist > 1e-12 ? Vec2(-d / dist) : Vec2::Zero();
-  const double toward = u.dot(home);
-  const double sideways = (u - toward * home).norm();
-  const double too_fast = std::max(0.0, toward - speed);
+double unwantedSpeed(const Eigen::Vector2d& velocity, const Eigen::Vector2d& home,
+                     double wanted_speed) {
+  const double toward = velocity.dot(home);
+  const double sideways = (velocity - toward * home).norm();
+  const double too_fast = std::max(0.0, toward - wanted_speed);
   const double away = std::max(0.0, -toward);
-  const double excess = std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
+  return std::sqrt(too_fast * too_fast + away * away + sideways * sideways);
+}
+
+ReturnShaper::Vec2 ReturnShaper::homeFrom(const Vec2& d) {
+  const double dist = d.norm();
+  return dist > 1e-12 ? Vec2(-d / dist) : Vec2(Vec2::Zero());
+}
+
+double ReturnShaper::accelLimit(const Vec2& home, const Vec2& u, double speed) const {
+  const double excess = unwantedSpeed(u, home, speed);
   const double f = std::clamp((excess - s_.excess_speed_m_s) / s_.excess_speed_m_s, 0.0, 1.0);
   return s_.accel_m_s2 + (s_.braking_accel_m_s2 - s_.accel_m_s2) * f;
 }
@@ -69,15 +77,15 @@ void ReturnShaper::seed(const Vec2& d, const Vec2& u, const Vec2& w) {
   }
   d_ = d;
   u_ = u;
-  w_ = w.allFinite() ? clipNorm(w, accelLimit(d, u, speedToward(d.norm()))) : Vec2(Vec2::Zero());
+  w_ = w.allFinite() ? clipNorm(w, accelLimit(homeFrom(d), u, speedToward(d.norm())))
+                      : Vec2(Vec2::Zero());
 }
 
 void ReturnShaper::step(double dt) {
   if (!(std::isfinite(dt) && dt > 0.0)) return;
-  const double dist = d_.norm();
-  const double speed = speedToward(dist);
-  const Vec2 home = dist > 1e-12 ? Vec2(-d_ / dist) : Vec2::Zero();
-  const double a_lim = accelLimit(d_, u_, speed);
+  const double speed = speedToward(d_.norm());
+  const Vec2 home = homeFrom(d_);
+  const double a_lim = accelLimit(home, u_, speed);
   const Vec2 a_des = clipNorm(s_.velocity_gain_per_s * (speed * home - u_), a_lim);
   // Braking harder turns harder in proportion, so reaching (and leaving) the braking
   // acceleration takes no longer than reaching the cruise's.

@@ -182,6 +182,8 @@ class PositionLqrController final : public PositionController {
   bool inner_followed_ = true;
   bool followed_before_ = true;  ///< inner_followed_ at the previous step
   int failed_rotor_ = -1;
+  /// The clipped law's return speed K_pos / K_vel x max_position_error_m [m/s] (horizontal).
+  double v_back_ = 0.0;
   bool shaping_ = false;  ///< return_jerk_m_s3 > 0
   ReturnShaper shaper_;
   bool returning_ = false;

@@ -22,8 +22,7 @@
 // integrated semi-implicitly. Linear near the goal: s^3 + k_a s^2 + k_a k_v s + k_a k_v k_p
 // with k_p = 0.6, k_v = 3, k_a = 6 has poles -0.78 and -2.6 +- 2.7i rad/s (damping 0.7, no
 // overshoot of note: under 10 cm after 20 m at 4 m/s, tested). The braking profile plans with
-// 0.8 a_max so the
-// jerk-limited turn from speeding up to braking fits. a_lim is a_max, raised toward
+// 0.8 a_max so the jerk-limited turn from speeding up to braking fits. a_lim is a_max, raised toward
 // braking_accel while the offset's velocity is faster than the way back wants (too fast toward
 // the goal, away from it or sideways) by more than excess_speed (fully at twice that): a
 // vehicle thrown at 10 m/s brakes instead of sliding 30 m. The jerk bound grows with the
@@ -32,9 +31,9 @@
 // while braking hard the tilt turns faster than jerk_max / g (~1 rad/s from the flip's 2.6 m/s
 // sideways). (Measured on flip_recovery without the governor's coast: raising the braking only
 // from 2 excess_speed keeps the tilt under 7 deg, level 0.56 s after the flip, but the vehicle
-// goes 5.0 m off (max_position_error_m) instead of 3.4 m, level 0.95 s after it; from 0.5 excess_speed 2.5 m and
-// 1.38 s. With the coast, on by default, the overshoot past level brakes most of the sideways
-// speed: 2.2 m, 1.08 s.)
+// goes 5.0 m off (max_position_error_m) instead of 3.4 m, level 0.95 s after it; from
+// 0.5 excess_speed 2.5 m and 1.38 s. With the coast, on by default, the overshoot past level
+// brakes most of the sideways speed: 2.2 m, 1.08 s.)
 #include <Eigen/Core>
 #include <string>
 
@@ -51,6 +50,12 @@ struct ReturnShaperSettings {
 
 /// Empty if usable, else a message naming the field and value.
 std::string validate(const ReturnShaperSettings& s);
+
+/// The part of a horizontal `velocity` a way back along unit `home` at `wanted_speed` does not
+/// want: what is too fast toward home, away from it, or sideways (its norm) [m/s]. Shared with
+/// the position loop's cruise law, which brakes it the same way.
+double unwantedSpeed(const Eigen::Vector2d& velocity, const Eigen::Vector2d& home,
+                     double wanted_speed);
 
 class ReturnShaper {
  public:
@@ -76,8 +81,11 @@ class ReturnShaper {
   const ReturnShaperSettings& settings() const { return s_; }
 
  private:
-  /// The acceleration bound for the state (d, u), and the desired acceleration.
-  double accelLimit(const Vec2& d, const Vec2& u, double speed) const;
+  /// The acceleration bound for velocity u on the way `home` (unit, or zero at the goal) at
+  /// `speed`.
+  double accelLimit(const Vec2& home, const Vec2& u, double speed) const;
+  /// Unit vector from offset d to the goal (zero at the goal).
+  static Vec2 homeFrom(const Vec2& d);
   double speedToward(double dist) const;
 
   ReturnShaperSettings s_;
