@@ -67,6 +67,18 @@
 #     coast_rate_rad_s               rad/s         > 0                    4
 #     coast_thrust_fraction          -             (0, 1]                 0.9
 #     input_weight_factor            -             > 0                    1
+#     half_turn:
+#       enabled                      bool                                 true
+#       tilt_band_deg                deg           [0, 90)                15
+#       max_rate_rad_s               rad/s         >= 0                   2
+#       axis_band_deg                deg           [0, 45]                15
+#       acceleration_fraction        -             (0, 2]                 0.52
+#       deceleration_fraction        -             (0, 2]                 0.4
+#       boost_fraction               -             (0, 2]                 1.5
+#       boost_band_deg               deg           [0, 180]               7
+#       braking_lead_s               s             >= 0                   0.01
+#       collective_lead_s            s             >= 0                   0.02
+#       input_weight_factor          -             > 0                    10
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -169,6 +181,30 @@ governor:
   # recovery 1.0 s, but 63 of the 100-case sweep's 103 home instead of 77 (the shares alone with
   # the coast: 1.85 m, 74 home); hence 1.
   input_weight_factor: 1.0
+  # A half-turn from rest (within 15 deg of upside down, |omega| < 2 rad/s when the governor
+  # engages: flip_recovery, the sweep's half-turns about x and y) flies the minimum-altitude-loss flip of
+  # tools/flip_floor.py instead of the shares above: 0.52 of the largest roll moment is the one
+  # long-lever rotor at f_max (0.5) and a little; braking at 0.4 with the others at full
+  # collective, asked for 20 ms before the thrust points up (spin-up); R_U x 10 so the NMPC flies
+  # that pattern. Ends after the coast. Measured on flip_recovery: 1.79 m lost, recovery 1.11 s
+  # (1.89 m / 1.09 s without it); with noise and a 5 ms delay 1.89-1.91 m, recovery 1.21-1.44 s
+  # over seeds 1-3 (2.04-2.06 m / 1.23-1.25 s without); the 100-case sweep is unchanged (77 of
+  # 103, seed 2: 72). The same shares and weight for every engagement: sweep 56 of 103.
+  half_turn:
+    enabled: true
+    tilt_band_deg: 15.0
+    max_rate_rad_s: 2.0
+    # ... about an axis within 15 deg of roll or pitch (the optimum is that of a planar turn;
+    # about the diagonal the heavy input weight slows the heading: 1.24 s instead of 0.95 s to
+    # settle an attitude-only 180 deg turn about (1, 1, 0)).
+    axis_band_deg: 15.0
+    acceleration_fraction: 0.52
+    deceleration_fraction: 0.4
+    boost_fraction: 1.5
+    boost_band_deg: 7.0
+    braking_lead_s: 0.01
+    collective_lead_s: 0.02
+    input_weight_factor: 10.0
 
 # 0: measured from the state estimates' time stamps.
 control_period_s: 0.0

@@ -117,7 +117,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                 "saving_acceleration_fraction", "saving_deceleration_fraction",
                 "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
                 "coast_start_angle_deg", "coast_end_angle_deg", "coast_rate_rad_s",
-                "coast_thrust_fraction", "input_weight_factor"});
+                "coast_thrust_fraction", "input_weight_factor", "half_turn"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -170,6 +170,34 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->coast_thrust_fraction = rd.number(v, f); });
   ifPresent(n, path, "input_weight_factor",
             [&](auto& v, auto& f) { s->input_weight_factor = rd.number(v, f); });
+  ifPresent(n, path, "half_turn", [&](const YAML::Node& h, const std::string& hp) {
+    rd.checkMap(h, hp,
+                {"enabled", "tilt_band_deg", "max_rate_rad_s", "axis_band_deg", "acceleration_fraction",
+                 "deceleration_fraction", "boost_fraction", "boost_band_deg", "braking_lead_s",
+                 "collective_lead_s", "input_weight_factor"});
+    nmpc::HalfTurnSchedule& t = s->half_turn;
+    ifPresent(h, hp, "enabled", [&](auto& v, auto& f) { t.enabled = rd.boolean(v, f); });
+    ifPresent(h, hp, "tilt_band_deg",
+              [&](auto& v, auto& f) { t.tilt_band_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "max_rate_rad_s",
+              [&](auto& v, auto& f) { t.max_rate_rad_s = rd.number(v, f); });
+    ifPresent(h, hp, "axis_band_deg",
+              [&](auto& v, auto& f) { t.axis_band_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "acceleration_fraction",
+              [&](auto& v, auto& f) { t.acceleration_fraction = rd.number(v, f); });
+    ifPresent(h, hp, "deceleration_fraction",
+              [&](auto& v, auto& f) { t.deceleration_fraction = rd.number(v, f); });
+    ifPresent(h, hp, "boost_fraction",
+              [&](auto& v, auto& f) { t.boost_fraction = rd.number(v, f); });
+    ifPresent(h, hp, "boost_band_deg",
+              [&](auto& v, auto& f) { t.boost_band_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "braking_lead_s",
+              [&](auto& v, auto& f) { t.braking_lead_s = rd.number(v, f); });
+    ifPresent(h, hp, "collective_lead_s",
+              [&](auto& v, auto& f) { t.collective_lead_s = rd.number(v, f); });
+    ifPresent(h, hp, "input_weight_factor",
+              [&](auto& v, auto& f) { t.input_weight_factor = rd.number(v, f); });
+  });
 }
 
 }  // namespace
@@ -199,6 +227,9 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"heading_after_tilt_rad", "heading_after_tilt_deg"},
                             {"sticky_band_rad", "sticky_band_deg"},
                             {"saving_boost_band_rad", "saving_boost_band_deg"},
+                            {"half_turn.tilt_band_rad", "half_turn.tilt_band_deg"},
+                            {"half_turn.axis_band_rad", "half_turn.axis_band_deg"},
+                            {"half_turn.boost_band_rad", "half_turn.boost_band_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"replan_angle_rad", "replan_angle_deg"}});

@@ -156,7 +156,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
   const bool base_free_heading = p.free_heading;
   info_.governor_engaged = governed;
   const double cone = p.cone_cos_min;
-  const double governed_input_scale = std::sqrt(settings_.governor.input_weight_factor);
+  const double governed_input_scale = std::sqrt(governor_.inputWeightFactor());
   const double dt = ocp_.dt();
   for (int k = 0; k <= ocp_.N(); ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);

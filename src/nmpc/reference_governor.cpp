@@ -77,6 +77,31 @@ std::string validate(const GovernorSettings& s) {
     e << "saving_boost_band_rad must be in [0, pi], got " << s.saving_boost_band_rad;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
+  } else {
+    const HalfTurnSchedule& h = s.half_turn;
+    if (!(std::isfinite(h.tilt_band_rad) && h.tilt_band_rad >= 0.0 && h.tilt_band_rad < M_PI / 2)) {
+      e << "half_turn.tilt_band_rad must be in [0, pi/2), got " << h.tilt_band_rad;
+    } else if (!(std::isfinite(h.max_rate_rad_s) && h.max_rate_rad_s >= 0.0)) {
+      e << "half_turn.max_rate_rad_s must be >= 0, got " << h.max_rate_rad_s;
+    } else if (!(std::isfinite(h.axis_band_rad) && h.axis_band_rad >= 0.0 &&
+                 h.axis_band_rad <= M_PI / 4)) {
+      e << "half_turn.axis_band_rad must be in [0, pi/4], got " << h.axis_band_rad;
+    } else if (!fraction(h.acceleration_fraction)) {
+      e << "half_turn.acceleration_fraction must be in (0, 2], got " << h.acceleration_fraction;
+    } else if (!fraction(h.deceleration_fraction)) {
+      e << "half_turn.deceleration_fraction must be in (0, 2], got " << h.deceleration_fraction;
+    } else if (!fraction(h.boost_fraction)) {
+      e << "half_turn.boost_fraction must be in (0, 2], got " << h.boost_fraction;
+    } else if (!(std::isfinite(h.boost_band_rad) && h.boost_band_rad >= 0.0 &&
+                 h.boost_band_rad <= M_PI)) {
+      e << "half_turn.boost_band_rad must be in [0, pi], got " << h.boost_band_rad;
+    } else if (!(std::isfinite(h.braking_lead_s) && h.braking_lead_s >= 0.0)) {
+      e << "half_turn.braking_lead_s must be >= 0, got " << h.braking_lead_s;
+    } else if (!(std::isfinite(h.collective_lead_s) && h.collective_lead_s >= 0.0)) {
+      e << "half_turn.collective_lead_s must be >= 0, got " << h.collective_lead_s;
+    } else if (!(std::isfinite(h.input_weight_factor) && h.input_weight_factor > 0.0)) {
+      e << "half_turn.input_weight_factor must be positive, got " << h.input_weight_factor;
+    }
   }
   return e.str();
 }
@@ -146,6 +171,8 @@ void ReferenceGovernor::reset() {
   have_sticky_ = false;
   coasting_ = false;
   coast_used_ = false;
+  half_turn_ = false;
+  choosing_half_turn_ = false;
 }
 
 void ReferenceGovernor::profile(double goal, double v0, const ProfileLimits& lim,
@@ -161,7 +188,7 @@ void ReferenceGovernor::profile(double goal, double v0, const ProfileLimits& lim
     // Braking starts braking_lead_s late (motor lag, the control step): the distance covered
     // meanwhile is not there to stop in.
     const double rem = goal - pos;
-    const double lead = settings_.braking_lead_s * std::abs(vel);
+    const double lead = lim.lead * std::abs(vel);
     const double v_stop =
         std::copysign(std::sqrt(2.0 * decel * std::max(0.0, std::abs(rem) - lead)), rem);
     const double v_des = std::clamp(v_stop, -v_cap, v_cap);
@@ -197,6 +224,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   if (!engaged_) {
     if (!(theta > settings_.engage_angle_rad)) return false;
     engaged_ = true;
+    choosing_half_turn_ = true;
   }
   const bool free_heading = target.free_heading;
   const Vec3 e3 = Vec3::UnitZ();
@@ -239,6 +267,15 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   } else {
     have_sticky_ = false;
   }
+  if (choosing_half_turn_) {
+    choosing_half_turn_ = false;
+    const HalfTurnSchedule& ht = settings_.half_turn;
+    const double cos_axis = std::cos(ht.axis_band_rad);
+    half_turn_ = ht.enabled && settings_.altitude_saving_collective &&
+                 theta_t > M_PI - ht.tilt_band_rad && theta_t < M_PI + ht.tilt_band_rad &&
+                 omega_B.norm() <= ht.max_rate_rad_s &&
+                 std::max(std::abs(a.x()), std::abs(a.y())) >= cos_axis;
+  }
   // Coasting through level (see the settings): hold the rate, every rotor at f_max.
   const double full = f_max.sum();
   const double T_req = std::max(0.0, target.thrust_N);
@@ -254,6 +291,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     }
   }
   coasting_ = coast;
+  // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
+  // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
+  // input weight would leave it under-damped.
+  if (half_turn_ && !coast && (coast_used_ || theta_t < settings_.release_angle_rad))
+    half_turn_ = false;
   if (coast) {
     out->nodes = N_ + 1;
     out->theta_tilt = theta_t;
@@ -284,10 +326,13 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double cos_release = std::cos(settings_.release_angle_rad);
   // Full collective where the thrust is nearly back on b3_d (measured: waiting for the turn to
   // be braked as well loses more altitude than the braking authority it buys).
-  const auto governedThrust = [&](const Mat3& R_ref, double /*rate*/) {
+  const double collective_lead = half_turn_ ? settings_.half_turn.collective_lead_s : 0.0;
+  const auto governedThrust = [&](const Mat3& R_ref, double rate) {
     const double c = R_ref.col(2).dot(b3d_W);
     if (c >= cos_release) return T_d * c;
-    return c >= 0.0 ? toward : away;
+    // Ask before the thrust turns upward by what the rotors need to spin up.
+    const double lead_angle = std::min(std::abs(rate) * collective_lead, 0.5 * M_PI);
+    return c >= -std::sin(lead_angle) ? toward : away;
   };
   const double thrust = governedThrust(R, omega_B.norm());
   // Speeding up happens at the collective of where the vehicle is, braking (the second half of
@@ -309,26 +354,32 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // degrees (the heading phase) it makes roll and pitch chatter, which the slow yaw feels.
     const double reverse =
         theta_t > settings_.heading_after_tilt_rad ? settings_.saving_reversal_fraction * top : 0.0;
+    const HalfTurnSchedule& ht = settings_.half_turn;
+    const double band = half_turn_ ? ht.boost_band_rad : settings_.saving_boost_band_rad;
     ProfileLimits lim;
-    lim.accel = settings_.saving_acceleration_fraction * top;
-    lim.decel = settings_.saving_deceleration_fraction * top;
+    lim.accel =
+        (half_turn_ ? ht.acceleration_fraction : settings_.saving_acceleration_fraction) * top;
+    lim.decel =
+        (half_turn_ ? ht.deceleration_fraction : settings_.saving_deceleration_fraction) * top;
     lim.reverse = reverse;
-    lim.boost = settings_.saving_boost_fraction * top;
-    lim.boost_for =
-        theta_t > M_PI - settings_.saving_boost_band_rad ? settings_.saving_boost_band_rad : 0.0;
+    lim.boost = (half_turn_ ? ht.boost_fraction : settings_.saving_boost_fraction) * top;
+    lim.boost_for = theta_t > M_PI - band ? band : 0.0;
     lim.v_cap = cap_t;
+    lim.lead = half_turn_ ? ht.braking_lead_s : settings_.braking_lead_s;
     profile(theta_t, omega_B.dot(a), lim, &s_t_, &v_t_);
   } else {
     ProfileLimits lim;
     lim.accel = settings_.tilt_acceleration_fraction * avail_t;
     lim.decel = settings_.tilt_deceleration_fraction * avail_brake;
     lim.v_cap = cap_t;
+    lim.lead = settings_.braking_lead_s;
     profile(theta_t, omega_B.dot(a), lim, &s_t_, &v_t_);
   }
   ProfileLimits lim_y;
   lim_y.accel = settings_.yaw_acceleration_fraction * avail_y;
   lim_y.decel = settings_.yaw_deceleration_fraction * avail_y;
   lim_y.v_cap = cap_y;
+  lim_y.lead = settings_.braking_lead_s;
   profile(std::abs(psi), sigma * omega_B.z(), lim_y, &s_y_, &v_y_);
 
   out->nodes = N_ + 1;

@@ -79,6 +79,18 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.coast_rate_rad_s, h.coast_rate_rad_s));
   EXPECT_TRUE(near(g.coast_thrust_fraction, h.coast_thrust_fraction));
   EXPECT_TRUE(near(g.input_weight_factor, h.input_weight_factor));
+  const nmpc::HalfTurnSchedule &x = g.half_turn, &y = h.half_turn;
+  EXPECT_EQ(x.enabled, y.enabled);
+  EXPECT_TRUE(near(x.tilt_band_rad, y.tilt_band_rad));
+  EXPECT_TRUE(near(x.max_rate_rad_s, y.max_rate_rad_s));
+  EXPECT_TRUE(near(x.axis_band_rad, y.axis_band_rad));
+  EXPECT_TRUE(near(x.acceleration_fraction, y.acceleration_fraction));
+  EXPECT_TRUE(near(x.deceleration_fraction, y.deceleration_fraction));
+  EXPECT_TRUE(near(x.boost_fraction, y.boost_fraction));
+  EXPECT_TRUE(near(x.boost_band_rad, y.boost_band_rad));
+  EXPECT_TRUE(near(x.braking_lead_s, y.braking_lead_s));
+  EXPECT_TRUE(near(x.collective_lead_s, y.collective_lead_s));
+  EXPECT_TRUE(near(x.input_weight_factor, y.input_weight_factor));
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
   EXPECT_TRUE(near(a.replan_angle_rad, b.replan_angle_rad));
 }
@@ -114,7 +126,11 @@ rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
 governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_rate_rad_s: 2,
            braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false,
            coast_start_angle_deg: 12, coast_end_angle_deg: 40, coast_rate_rad_s: 5,
-           coast_thrust_fraction: 0.8, input_weight_factor: 4}
+           coast_thrust_fraction: 0.8, input_weight_factor: 4,
+           half_turn: {enabled: false, tilt_band_deg: 20, max_rate_rad_s: 1, axis_band_deg: 5,
+                       acceleration_fraction: 0.7,
+                       deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
+                       braking_lead_s: 0.02, collective_lead_s: 0.03, input_weight_factor: 6}}
 control_period_s: 0.01
 replan_angle_deg: 45
 )",
@@ -141,6 +157,18 @@ replan_angle_deg: 45
   EXPECT_EQ(s.governor.coast_rate_rad_s, 5.0);
   EXPECT_EQ(s.governor.coast_thrust_fraction, 0.8);
   EXPECT_EQ(s.governor.input_weight_factor, 4.0);
+  const nmpc::HalfTurnSchedule& h = s.governor.half_turn;
+  EXPECT_FALSE(h.enabled);
+  EXPECT_NEAR(h.tilt_band_rad, 20 * M_PI / 180, 1e-12);
+  EXPECT_EQ(h.max_rate_rad_s, 1.0);
+  EXPECT_NEAR(h.axis_band_rad, 5 * M_PI / 180, 1e-12);
+  EXPECT_EQ(h.acceleration_fraction, 0.7);
+  EXPECT_EQ(h.deceleration_fraction, 0.6);
+  EXPECT_EQ(h.boost_fraction, 1.1);
+  EXPECT_NEAR(h.boost_band_rad, 9 * M_PI / 180, 1e-12);
+  EXPECT_EQ(h.braking_lead_s, 0.02);
+  EXPECT_EQ(h.collective_lead_s, 0.03);
+  EXPECT_EQ(h.input_weight_factor, 6.0);
   EXPECT_EQ(s.control_period_s, 0.01);
   EXPECT_NEAR(s.replan_angle_rad, M_PI / 4, 1e-12);
 }
@@ -169,6 +197,15 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("test.yaml:2: governor.braking_lead_s: must be >= 0"), std::string::npos) << e;
   e = errorOf("governor:\n  release_angle_deg: 50\n");
   EXPECT_NE(e.find("governor.release_angle_deg"), std::string::npos) << e;
+  e = errorOf("governor:\n  half_turn:\n    tilt_band_deg: 100\n");
+  EXPECT_NE(e.find("test.yaml:3: governor.half_turn.tilt_band_deg: must be in [0, pi/2)"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("the file says 100"), std::string::npos) << e;
+  e = errorOf("governor:\n  half_turn: {boost_fraction: 0}\n");
+  EXPECT_NE(e.find("governor.half_turn.boost_fraction"), std::string::npos) << e;
+  e = errorOf("governor:\n  half_turn: {typo: 1}\n");
+  EXPECT_NE(e.find("typo"), std::string::npos) << e;
   e = errorOf("governor:\n  saving_boost_band_deg: 200\n");
   EXPECT_NE(e.find("test.yaml:2: governor.saving_boost_band_deg"), std::string::npos) << e;
   e = errorOf("governor:\n  saving_reversal_fraction: 0\n");

@@ -56,23 +56,21 @@ TEST(PaperTargetsNmpc, FlipRecoveryRecoversWithin1_5sAndReturnsToHover) {
   EXPECT_FALSE(m.crashed);
   EXPECT_LE(m.recovery_time_s, 1.5);  // NaN (never) fails too
   EXPECT_EQ(m.command_violations, 0);
-  // Not yet the paper's 1.8 m (see the disabled test below); measured 1.89 m with the coast
-  // through level (1.94 m without, 2.01 m also without the re-plan on the state jump, 2.69 m with
-  // the mid-range collective, 3.7-5 m with the first governor). The floor of this plant (motor
-  // lag) is 1.74 m (tools/flip_floor.py).
-  EXPECT_LE(m.altitude_loss_m, 1.95);
   // Home by the end: the flip throws it sideways at 2.6 m/s; the coast's overshoot past level
-  // brakes most of that (at most 2.2 m off, 1.2 m sideways) and the shaped way back flies home level (measured
-  // 0.14 m off at t = 5 s; without the coast 3.4 m off and 2.0 m off at t = 5 s).
+  // brakes most of that (at most 2.2 m off) and the shaped way back flies home level (measured
+  // 0.18 m off at t = 5 s; without the coast 3.4 m off and 2.0 m off at t = 5 s).
   EXPECT_LT((r.log.rows.back().p_W - Vec3(0, 0, 5)).norm(), 1.0);
 }
 
-// Disabled: the cascade loses 1.89 m, not yet the paper's 1.8 m, which is 0.06 m above the
-// 1.74 m floor a minimum-altitude-loss trajectory optimisation finds for this plant (issue 4
-// stays open; docs/formulation.md, section 5, says where the 0.20 m go).
-TEST(PaperTargetsNmpc, DISABLED_FlipRecoveryLosesAtMost1_8m) {
+// The paper's 1.8 m; measured 1.79 m with the governor's half-turn schedule (1.89 m without),
+// against the 1.74 m floor a minimum-altitude-loss trajectory optimisation finds for this plant
+// (tools/flip_floor.py; docs/formulation.md, section 5).
+TEST(PaperTargetsNmpc, FlipRecoveryLosesAtMost1_8m) {
   const RunResult r = fly("flip_recovery", "nmpc");
+  EXPECT_FALSE(r.metrics.crashed);
   EXPECT_LE(r.metrics.altitude_loss_m, 1.8);
+  EXPECT_LE(r.metrics.recovery_time_s, 1.5);
+  EXPECT_LE(r.metrics.rms_heading_error_rad, 0.1);
 }
 
 TEST(PaperTargetsNmpc, SpiralTrackedWithin3cmRms) {
@@ -157,8 +155,8 @@ TEST(PaperTargetsNmpc, WithNoiseAndDelayNothingCrashesAndTheFailureIsFound) {
   const ScenarioOptions o = noisyDelayed();
   const Metrics flip = fly("flip_recovery", "nmpc", o).metrics;
   EXPECT_FALSE(flip.crashed);
-  // Measured 1.23 s (3.84 s with the unshaped return flight, 1.62 s with the way back shaped
-  // only beyond the clip radius: this flip ends 0.9 m off); the target, set for no noise, holds.
+  // Measured 1.44 s (1.23 s before the half-turn schedule, 3.84 s with the unshaped return
+  // flight); the target, set for no noise, holds.
   EXPECT_LE(flip.recovery_time_s, 1.5);
   const Metrics spiral = fly("spiral", "nmpc", o).metrics;
   EXPECT_FALSE(spiral.crashed);

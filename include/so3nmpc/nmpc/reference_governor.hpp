@@ -45,6 +45,41 @@
 
 namespace so3nmpc::nmpc {
 
+/// The schedule of a half-turn from (near) rest: flip_recovery and the sweep's exact half-turns.
+/// Its optimum is known (tools/flip_floor.py, Firefly with rotor lag): ~80 ms with the largest
+/// moment, then the one longest-lever rotor alone at f_max (the others off: thrust pointing down
+/// pushes the vehicle down), switching near 100 deg of tilt (before the thrust points up, so the
+/// rotors have spun up by then) to all the others at f_max (the same moment, braking, at the
+/// largest collective), then through level at full thrust. The shares below reproduce it: on the
+/// Firefly 0.5 of the largest roll moment is exactly one long-lever rotor, and a heavy U - U_ss
+/// weight makes the NMPC fly the pattern rather than trade it for attitude error. For large
+/// initial rates (the sweep) the same values lose more than they save, hence a schedule of its
+/// own, chosen once per engagement.
+struct HalfTurnSchedule {
+  bool enabled = true;
+  /// Chosen when the engagement starts with the tilt within tilt_band_rad of upside down ...
+  double tilt_band_rad = 15.0 * M_PI / 180.0;
+  /// ... and |omega| below this [rad/s] ...
+  double max_rate_rad_s = 2.0;
+  /// ... and the tilt axis within this of the roll or pitch axis [rad]: the optimum above is
+  /// that of a turn about a principal axis (about the diagonal the heavy input weight costs
+  /// more heading control than the pattern saves: attitude-only 180 deg about (1, 1, 0) settles
+  /// in 1.24 s instead of 0.95 s).
+  double axis_band_rad = 15.0 * M_PI / 180.0;
+  /// Plan shares of the largest moment about the tilt axis (see the saving_* fields below).
+  double acceleration_fraction = 0.52;
+  double deceleration_fraction = 0.4;
+  double boost_fraction = 1.5;
+  double boost_band_rad = 7.0 * M_PI / 180.0;
+  /// As braking_lead_s below.
+  double braking_lead_s = 0.01;
+  /// A node whose thrust axis reaches 90 deg from b3_d within this time [s] at its planned tilt
+  /// rate already asks for |T_d| (rotor spin-up, 12.5 ms on the Firefly, plus a step).
+  double collective_lead_s = 0.02;
+  /// R_U multiplier on the plan's nodes (as input_weight_factor below).
+  double input_weight_factor = 10.0;
+};
+
 struct GovernorSettings {
   bool enabled = true;
   /// The governor takes over when the geodesic error angle(R^T R_d) (the tilt error, if the
@@ -138,6 +173,9 @@ struct GovernorSettings {
   /// coasting), and a heavier U - U_ss cost flies it rather than trading collective for
   /// attitude error, which re-planning every step absorbs anyway.
   double input_weight_factor = 1.0;
+  /// A half-turn from rest flies the schedule above instead of the saving_* shares (with the
+  /// altitude-saving collective only).
+  HalfTurnSchedule half_turn;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -193,6 +231,12 @@ class ReferenceGovernor {
             const RotorVec& f_max, GovernedReference* out);
 
   bool engaged() const { return engaged_; }
+  /// The engagement flies the half-turn schedule (GovernorSettings::half_turn).
+  bool halfTurn() const { return engaged_ && half_turn_; }
+  /// R_U multiplier for the plan's nodes in the current engagement.
+  double inputWeightFactor() const {
+    return halfTurn() ? settings_.half_turn.input_weight_factor : settings_.input_weight_factor;
+  }
   /// Forgets the engagement and the sticky axis.
   void reset();
   const GovernorSettings& settings() const { return settings_; }
@@ -206,6 +250,7 @@ class ReferenceGovernor {
     double boost = 0.0;      ///< speeding up over the first boost_for [rad]
     double boost_for = 0.0;  ///< [rad]
     double v_cap = 0.0;      ///< rate cap [rad/s]
+    double lead = 0.0;       ///< braking lead [s] (GovernorSettings::braking_lead_s)
   };
   /// s_k, v_k of a bang-bang profile to `goal` from rate v0. Over the first lim.boost_for [rad]
   /// of the path, speeding up uses lim.boost instead of lim.accel.
@@ -223,6 +268,8 @@ class ReferenceGovernor {
   bool have_sticky_ = false;
   bool coasting_ = false;
   bool coast_used_ = false;
+  bool half_turn_ = false;
+  bool choosing_half_turn_ = false;  ///< engaged this step: decide once the axis is known
   Vec3 sticky_axis_W_ = Vec3::Zero();
   std::array<double, GovernedReference::kMaxNodes> s_t_{}, v_t_{}, s_y_{}, v_y_{};
 };

@@ -6,8 +6,10 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <initializer_list>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "so3nmpc/lie/so3.hpp"
 #include "so3nmpc/nmpc/reference_governor.hpp"
@@ -362,18 +364,19 @@ TEST(ReferenceGovernor, SavingScheduleAsksForLittleThrustUpsideDownAndForTdOnceI
 // boost in the first band of a half-turn, the acceleration share after it, the reversal share
 // against a rotation away from b3_d.
 TEST(ReferenceGovernor, SavingProfileBoostsThenTurnsAtItsShareAndStopsAReversalWithAll) {
-  const GovernorSettings s;
+  GovernorSettings s;
+  s.half_turn.enabled = false;  // its own schedule: the next test
   const double top = maxTiltAcceleration(firefly(), firefly().fMin(), firefly().fMax(),
                                          Vec3::UnitX());
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   GovernedReference out;
   {
-    ReferenceGovernor g = makeGovernor();
+    ReferenceGovernor g = makeGovernor(s);
     ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi, &out));
     EXPECT_NEAR(out.alpha_ref[0].norm(), s.saving_boost_fraction * top, 1e-6 * top);
   }
   {
-    GovernorSettings no_boost;
+    GovernorSettings no_boost = s;
     no_boost.saving_boost_band_rad = 0.0;
     ReferenceGovernor g = makeGovernor(no_boost);
     ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi, &out));
@@ -470,6 +473,96 @@ TEST(ReferenceGovernor, CoastsThroughLevelAtFullCollectiveOncePerEngagement) {
   bad = GovernorSettings{};
   bad.input_weight_factor = 0.0;
   EXPECT_NE(validate(bad).find("input_weight_factor"), std::string::npos);
+}
+
+}  // namespace
+
+namespace {
+
+// The half-turn schedule: chosen once per engagement, for a start within its band of upside down
+// and slower than its rate bound; its shares, collective lead and input weight apply until the
+// coast through level is over.
+TEST(ReferenceGovernor, HalfTurnScheduleFromRestOnlyAndEndsAfterTheCoast) {
+  const GovernorSettings s;
+  const HalfTurnSchedule& h = s.half_turn;
+  ASSERT_TRUE(h.enabled);
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const double top = maxTiltAcceleration(firefly(), lo, hi, Vec3::UnitX());
+  const double full = hi.sum();
+  AttitudeTarget t = hoverTarget();
+  t.thrust_N = 0.95 * full;  // falling: the position loop at its cap
+  GovernedReference out;
+  ReferenceGovernor g = makeGovernor(s);
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_TRUE(g.halfTurn());
+  EXPECT_EQ(g.inputWeightFactor(), h.input_weight_factor);
+  EXPECT_NEAR(out.alpha_ref[0].norm(), h.boost_fraction * top, 1e-6 * top);
+  EXPECT_EQ(out.thrust[0], 0.0);  // upside down: no collective asked for
+  // 95 deg tilted and turning up at 10 rad/s: the thrust axis reaches 90 deg within the
+  // collective lead (10 rad/s x 20 ms = 11 deg), so |T_d| is asked for already.
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(-10.0, 0, 0), t, lo, hi, &out));
+  EXPECT_TRUE(g.halfTurn());
+  EXPECT_EQ(out.thrust[0], t.thrust_N);
+  // Coasting through level: still the schedule (its input weight holds every rotor at f_max).
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3(-3.0, 0, 0), t, lo, hi, &out));
+  EXPECT_EQ(out.thrust[0], full);
+  EXPECT_TRUE(g.halfTurn());
+  // The coast is over: ordinary governing brakes the overshoot.
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(-32 * kDeg, 0, 0)), Vec3(-3.0, 0, 0), t, lo, hi, &out));
+  EXPECT_FALSE(g.halfTurn());
+  EXPECT_EQ(g.inputWeightFactor(), s.input_weight_factor);
+
+  // Without the schedule the same 95 deg node still points away and asks for nothing.
+  GovernorSettings off = s;
+  off.half_turn.enabled = false;
+  ReferenceGovernor g_off = makeGovernor(off);
+  ASSERT_TRUE(g_off.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_FALSE(g_off.halfTurn());
+  ASSERT_TRUE(g_off.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(-10.0, 0, 0), t, lo, hi, &out));
+  EXPECT_EQ(out.thrust[0], 0.0);
+
+  // Not from a fast start (a sweep case), nor from a tilt outside the band.
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3(0, 1.5 * h.max_rate_rad_s, 0), t, lo, hi,
+                     &out));
+  EXPECT_FALSE(g.halfTurn());
+  EXPECT_EQ(g.inputWeightFactor(), s.input_weight_factor);
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI - h.tilt_band_rad - 0.05, 0, 0)), Vec3::Zero(), t, lo, hi,
+                     &out));
+  EXPECT_FALSE(g.halfTurn());
+  // Nor about the diagonal (heading kept: the half-turn axis is (1, 1, 0)).
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(M_PI * Vec3(1, 1, 0).normalized()), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_FALSE(g.halfTurn());
+  // About pitch it is.
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(0, M_PI, 0)), Vec3::Zero(), t, lo, hi, &out));
+  EXPECT_TRUE(g.halfTurn());
+  // The choice is made at the engagement: a slow start that speeds up keeps it.
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(2.5, 0, 0)), Vec3(-8.0, 0, 0), t, lo, hi, &out));
+  EXPECT_TRUE(g.halfTurn());
+
+  for (auto [field, set] : std::initializer_list<std::pair<const char*, void (*)(HalfTurnSchedule&)>>{
+           {"half_turn.tilt_band_rad", [](HalfTurnSchedule& x) { x.tilt_band_rad = 2.0; }},
+           {"half_turn.max_rate_rad_s", [](HalfTurnSchedule& x) { x.max_rate_rad_s = -1.0; }},
+           {"half_turn.axis_band_rad", [](HalfTurnSchedule& x) { x.axis_band_rad = 1.0; }},
+           {"half_turn.acceleration_fraction",
+            [](HalfTurnSchedule& x) { x.acceleration_fraction = 0.0; }},
+           {"half_turn.deceleration_fraction",
+            [](HalfTurnSchedule& x) { x.deceleration_fraction = 3.0; }},
+           {"half_turn.boost_fraction", [](HalfTurnSchedule& x) { x.boost_fraction = NAN; }},
+           {"half_turn.boost_band_rad", [](HalfTurnSchedule& x) { x.boost_band_rad = -0.1; }},
+           {"half_turn.braking_lead_s", [](HalfTurnSchedule& x) { x.braking_lead_s = -1.0; }},
+           {"half_turn.collective_lead_s", [](HalfTurnSchedule& x) { x.collective_lead_s = -1.0; }},
+           {"half_turn.input_weight_factor",
+            [](HalfTurnSchedule& x) { x.input_weight_factor = 0.0; }}}) {
+    GovernorSettings bad;
+    set(bad.half_turn);
+    EXPECT_EQ(validate(bad).rfind(field, 0), 0u) << field << ": " << validate(bad);
+  }
 }
 
 }  // namespace
