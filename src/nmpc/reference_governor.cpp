@@ -172,7 +172,6 @@ void ReferenceGovernor::reset() {
   coasting_ = false;
   coast_used_ = false;
   half_turn_ = false;
-  choosing_half_turn_ = false;
 }
 
 void ReferenceGovernor::profile(double goal, double v0, const ProfileLimits& lim,
@@ -221,10 +220,10 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     reset();
     return false;
   }
-  if (!engaged_) {
+  const bool engaging = !engaged_;
+  if (engaging) {
     if (!(theta > settings_.engage_angle_rad)) return false;
     engaged_ = true;
-    choosing_half_turn_ = true;
   }
   const bool free_heading = target.free_heading;
   const Vec3 e3 = Vec3::UnitZ();
@@ -267,11 +266,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   } else {
     have_sticky_ = false;
   }
-  if (choosing_half_turn_) {
-    choosing_half_turn_ = false;
+  if (engaging) {
+    // Decided once, now that the axis is known. The pattern needs every rotor (a failed one
+    // has no range).
     const HalfTurnSchedule& ht = settings_.half_turn;
     const double cos_axis = std::cos(ht.axis_band_rad);
+    const int n = vehicle_->rotorCount();
     half_turn_ = ht.enabled && settings_.altitude_saving_collective &&
+                 (f_max.head(n).array() > f_min.head(n).array()).all() &&
                  theta_t > M_PI - ht.tilt_band_rad && theta_t < M_PI + ht.tilt_band_rad &&
                  omega_B.norm() <= ht.max_rate_rad_s &&
                  std::max(std::abs(a.x()), std::abs(a.y())) >= cos_axis;
@@ -330,11 +332,12 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const auto governedThrust = [&](const Mat3& R_ref, double rate) {
     const double c = R_ref.col(2).dot(b3d_W);
     if (c >= cos_release) return T_d * c;
-    // Ask before the thrust turns upward by what the rotors need to spin up.
-    const double lead_angle = std::min(std::abs(rate) * collective_lead, 0.5 * M_PI);
+    // Ask before the thrust turns upward by what the rotors need to spin up (only while the
+    // node turns toward b3_d: a positive planned rate).
+    const double lead_angle = std::min(std::max(0.0, rate) * collective_lead, 0.5 * M_PI);
     return c >= -std::sin(lead_angle) ? toward : away;
   };
-  const double thrust = governedThrust(R, omega_B.norm());
+  const double thrust = governedThrust(R, omega_B.dot(a));
   // Speeding up happens at the collective of where the vehicle is, braking (the second half of
   // a turn) at the collective of thrust pointing toward b3_d.
   const double avail_t = availableAngularAcceleration(*vehicle_, f_min, f_max, thrust, a);

@@ -51,22 +51,26 @@ namespace so3nmpc::nmpc {
 /// pushes the vehicle down), switching near 100 deg of tilt (before the thrust points up, so the
 /// rotors have spun up by then) to all the others at f_max (the same moment, braking, at the
 /// largest collective), then through level at full thrust. The shares below reproduce it: on the
-/// Firefly 0.5 of the largest roll moment is exactly one long-lever rotor, and a heavy U - U_ss
-/// weight makes the NMPC fly the pattern rather than trade it for attitude error. For large
-/// initial rates (the sweep) the same values lose more than they save, hence a schedule of its
-/// own, chosen once per engagement.
+/// Firefly 0.5 of the largest roll moment is exactly one long-lever rotor (about pitch, whose
+/// levers differ, the same shares are a close pattern of two), and a heavy U - U_ss weight makes
+/// the NMPC fly the pattern rather than trade it for attitude error. For large initial rates (the
+/// sweep) the same values lose more than they save, hence a schedule of its own, chosen once per
+/// engagement (and only with every rotor working). It ends when the coast through level is
+/// over, or, if no coast has started by then, once the tilt left is below the release angle (a
+/// coast that starts after that flies with the ordinary input weight).
 struct HalfTurnSchedule {
   bool enabled = true;
   /// Chosen when the engagement starts with the tilt within tilt_band_rad of upside down ...
   double tilt_band_rad = 15.0 * M_PI / 180.0;
-  /// ... and |omega| below this [rad/s] ...
+  /// ... and |omega| at most this [rad/s] ...
   double max_rate_rad_s = 2.0;
   /// ... and the tilt axis within this of the roll or pitch axis [rad]: the optimum above is
   /// that of a turn about a principal axis (about the diagonal the heavy input weight costs
   /// more heading control than the pattern saves: attitude-only 180 deg about (1, 1, 0) settles
   /// in 1.24 s instead of 0.95 s).
   double axis_band_rad = 15.0 * M_PI / 180.0;
-  /// Plan shares of the largest moment about the tilt axis (see the saving_* fields below).
+  /// Plan shares of the largest moment about the tilt axis (see the saving_* fields below); the
+  /// boost share may exceed 1 (the NMPC then gives what the rotors have, f_max on one side).
   double acceleration_fraction = 0.52;
   double deceleration_fraction = 0.4;
   double boost_fraction = 1.5;
@@ -269,7 +273,6 @@ class ReferenceGovernor {
   bool coasting_ = false;
   bool coast_used_ = false;
   bool half_turn_ = false;
-  bool choosing_half_turn_ = false;  ///< engaged this step: decide once the axis is known
   Vec3 sticky_axis_W_ = Vec3::Zero();
   std::array<double, GovernedReference::kMaxNodes> s_t_{}, v_t_{}, s_y_{}, v_y_{};
 };

@@ -266,7 +266,15 @@ TEST(ReferenceGovernor, PlanDoesNotAllocate) {
   const Mat3 R = so3::exp(Vec3(2.0, 1.0, 0.5));
   so3nmpc::testing::AllocationGuard guard;
   for (int i = 0; i < 10; ++i) g.plan(R, Vec3(0.1 * i, 0, 0), t, lo, hi, &out);
+  // A half-turn from rest (its own schedule) and its coast.
+  g.reset();
+  AttitudeTarget falling = t;
+  falling.thrust_N = 0.95 * hi.sum();
+  g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), falling, lo, hi, &out);
+  g.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(-10, 0, 0), falling, lo, hi, &out);
+  g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3(-3, 0, 0), falling, lo, hi, &out);
   EXPECT_EQ(guard.count(), 0u);
+  EXPECT_TRUE(g.halfTurn());
 }
 
 TEST(GovernorSettings, ValidationNamesTheField) {
@@ -512,6 +520,33 @@ TEST(ReferenceGovernor, HalfTurnScheduleFromRestOnlyAndEndsAfterTheCoast) {
   EXPECT_FALSE(g.halfTurn());
   EXPECT_EQ(g.inputWeightFactor(), s.input_weight_factor);
 
+  // Not for a node turning away from b3_d: 95 deg, turning further down at 10 rad/s.
+  {
+    ReferenceGovernor g2 = makeGovernor(s);
+    ASSERT_TRUE(g2.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
+    ASSERT_TRUE(g2.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(10.0, 0, 0), t, lo, hi, &out));
+    ASSERT_TRUE(g2.halfTurn());
+    EXPECT_EQ(out.thrust[0], 0.0);
+  }
+  // Without a coast (|T_d| at hover) it ends below the release angle.
+  {
+    ReferenceGovernor g3 = makeGovernor(s);
+    ASSERT_TRUE(g3.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), hoverTarget(), lo, hi, &out));
+    ASSERT_TRUE(g3.plan(so3::exp(Vec3(30 * kDeg, 0, 0)), Vec3(-4.0, 0, 0), hoverTarget(), lo, hi,
+                        &out));
+    EXPECT_TRUE(g3.halfTurn());
+    ASSERT_TRUE(g3.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3(-3.0, 0, 0), hoverTarget(), lo, hi,
+                        &out));
+    EXPECT_FALSE(g3.halfTurn());
+  }
+  // Not with a failed rotor (no range): the one-rotor pattern needs them all.
+  {
+    ReferenceGovernor g4 = makeGovernor(s);
+    RotorVec hi_failed = hi;
+    hi_failed(0) = lo(0);
+    ASSERT_TRUE(g4.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi_failed, &out));
+    EXPECT_FALSE(g4.halfTurn());
+  }
   // Without the schedule the same 95 deg node still points away and asks for nothing.
   GovernorSettings off = s;
   off.half_turn.enabled = false;
