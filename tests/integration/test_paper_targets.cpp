@@ -136,7 +136,8 @@ TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
 
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 77 of 103
 // cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); 21 crash,
-// all with a large tilt and a fast initial yaw (issue 4 stays open).
+// all with a large tilt and a fast initial yaw, 12 of them probably beyond any controller from
+// 5 m (tools/recovery_floor.py; docs/experiments.md), so 1.0 looks out of reach (issue 4).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;
