@@ -172,9 +172,9 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->input_weight_factor = rd.number(v, f); });
   ifPresent(n, path, "half_turn", [&](const YAML::Node& h, const std::string& hp) {
     rd.checkMap(h, hp,
-                {"enabled", "tilt_band_deg", "max_rate_rad_s", "axis_band_deg", "acceleration_fraction",
-                 "deceleration_fraction", "boost_fraction", "boost_band_deg", "braking_lead_s",
-                 "collective_lead_s", "input_weight_factor"});
+                {"enabled", "tilt_band_deg", "max_rate_rad_s", "axis_band_deg",
+                 "acceleration_fraction", "deceleration_fraction", "boost_fraction",
+                 "boost_band_deg", "braking_lead_s", "collective_lead_s", "input_weight_factor"});
     nmpc::HalfTurnSchedule& t = s->half_turn;
     ifPresent(h, hp, "enabled", [&](auto& v, auto& f) { t.enabled = rd.boolean(v, f); });
     ifPresent(h, hp, "tilt_band_deg",

@@ -16,6 +16,35 @@ namespace {
 /// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
+/// Empty if usable, else the bad field (prefixed half_turn.) and its value.
+std::string halfTurnError(const HalfTurnSchedule& h) {
+  std::ostringstream e;
+  if (!(std::isfinite(h.tilt_band_rad) && h.tilt_band_rad >= 0.0 && h.tilt_band_rad < M_PI / 2)) {
+    e << "half_turn.tilt_band_rad must be in [0, pi/2), got " << h.tilt_band_rad;
+  } else if (!(std::isfinite(h.max_rate_rad_s) && h.max_rate_rad_s >= 0.0)) {
+    e << "half_turn.max_rate_rad_s must be >= 0, got " << h.max_rate_rad_s;
+  } else if (!(std::isfinite(h.axis_band_rad) && h.axis_band_rad >= 0.0 &&
+               h.axis_band_rad <= M_PI / 4)) {
+    e << "half_turn.axis_band_rad must be in [0, pi/4], got " << h.axis_band_rad;
+  } else if (!fraction(h.acceleration_fraction)) {
+    e << "half_turn.acceleration_fraction must be in (0, 2], got " << h.acceleration_fraction;
+  } else if (!fraction(h.deceleration_fraction)) {
+    e << "half_turn.deceleration_fraction must be in (0, 2], got " << h.deceleration_fraction;
+  } else if (!fraction(h.boost_fraction)) {
+    e << "half_turn.boost_fraction must be in (0, 2], got " << h.boost_fraction;
+  } else if (!(std::isfinite(h.boost_band_rad) && h.boost_band_rad >= 0.0 &&
+               h.boost_band_rad <= M_PI)) {
+    e << "half_turn.boost_band_rad must be in [0, pi], got " << h.boost_band_rad;
+  } else if (!(std::isfinite(h.braking_lead_s) && h.braking_lead_s >= 0.0)) {
+    e << "half_turn.braking_lead_s must be >= 0, got " << h.braking_lead_s;
+  } else if (!(std::isfinite(h.collective_lead_s) && h.collective_lead_s >= 0.0)) {
+    e << "half_turn.collective_lead_s must be >= 0, got " << h.collective_lead_s;
+  } else if (!(std::isfinite(h.input_weight_factor) && h.input_weight_factor > 0.0)) {
+    e << "half_turn.input_weight_factor must be positive, got " << h.input_weight_factor;
+  }
+  return e.str();
+}
+
 }  // namespace
 
 std::string validate(const GovernorSettings& s) {
@@ -77,32 +106,8 @@ std::string validate(const GovernorSettings& s) {
     e << "saving_boost_band_rad must be in [0, pi], got " << s.saving_boost_band_rad;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
-  } else {
-    const HalfTurnSchedule& h = s.half_turn;
-    if (!(std::isfinite(h.tilt_band_rad) && h.tilt_band_rad >= 0.0 && h.tilt_band_rad < M_PI / 2)) {
-      e << "half_turn.tilt_band_rad must be in [0, pi/2), got " << h.tilt_band_rad;
-    } else if (!(std::isfinite(h.max_rate_rad_s) && h.max_rate_rad_s >= 0.0)) {
-      e << "half_turn.max_rate_rad_s must be >= 0, got " << h.max_rate_rad_s;
-    } else if (!(std::isfinite(h.axis_band_rad) && h.axis_band_rad >= 0.0 &&
-                 h.axis_band_rad <= M_PI / 4)) {
-      e << "half_turn.axis_band_rad must be in [0, pi/4], got " << h.axis_band_rad;
-    } else if (!fraction(h.acceleration_fraction)) {
-      e << "half_turn.acceleration_fraction must be in (0, 2], got " << h.acceleration_fraction;
-    } else if (!fraction(h.deceleration_fraction)) {
-      e << "half_turn.deceleration_fraction must be in (0, 2], got " << h.deceleration_fraction;
-    } else if (!fraction(h.boost_fraction)) {
-      e << "half_turn.boost_fraction must be in (0, 2], got " << h.boost_fraction;
-    } else if (!(std::isfinite(h.boost_band_rad) && h.boost_band_rad >= 0.0 &&
-                 h.boost_band_rad <= M_PI)) {
-      e << "half_turn.boost_band_rad must be in [0, pi], got " << h.boost_band_rad;
-    } else if (!(std::isfinite(h.braking_lead_s) && h.braking_lead_s >= 0.0)) {
-      e << "half_turn.braking_lead_s must be >= 0, got " << h.braking_lead_s;
-    } else if (!(std::isfinite(h.collective_lead_s) && h.collective_lead_s >= 0.0)) {
-      e << "half_turn.collective_lead_s must be >= 0, got " << h.collective_lead_s;
-    } else if (!(std::isfinite(h.input_weight_factor) && h.input_weight_factor > 0.0)) {
-      e << "half_turn.input_weight_factor must be positive, got " << h.input_weight_factor;
-    }
   }
+  if (e.tellp() == 0) return halfTurnError(s.half_turn);
   return e.str();
 }
 
@@ -357,18 +362,25 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // degrees (the heading phase) it makes roll and pitch chatter, which the slow yaw feels.
     const double reverse =
         theta_t > settings_.heading_after_tilt_rad ? settings_.saving_reversal_fraction * top : 0.0;
+    // The half-turn schedule's shares, or the general ones.
+    struct Shares {
+      double accel, decel, boost, band, lead;
+    };
     const HalfTurnSchedule& ht = settings_.half_turn;
-    const double band = half_turn_ ? ht.boost_band_rad : settings_.saving_boost_band_rad;
+    const GovernorSettings& g = settings_;
+    const Shares sh =
+        half_turn_ ? Shares{ht.acceleration_fraction, ht.deceleration_fraction, ht.boost_fraction,
+                            ht.boost_band_rad, ht.braking_lead_s}
+                   : Shares{g.saving_acceleration_fraction, g.saving_deceleration_fraction,
+                            g.saving_boost_fraction, g.saving_boost_band_rad, g.braking_lead_s};
     ProfileLimits lim;
-    lim.accel =
-        (half_turn_ ? ht.acceleration_fraction : settings_.saving_acceleration_fraction) * top;
-    lim.decel =
-        (half_turn_ ? ht.deceleration_fraction : settings_.saving_deceleration_fraction) * top;
+    lim.accel = sh.accel * top;
+    lim.decel = sh.decel * top;
     lim.reverse = reverse;
-    lim.boost = (half_turn_ ? ht.boost_fraction : settings_.saving_boost_fraction) * top;
-    lim.boost_for = theta_t > M_PI - band ? band : 0.0;
+    lim.boost = sh.boost * top;
+    lim.boost_for = theta_t > M_PI - sh.band ? sh.band : 0.0;
     lim.v_cap = cap_t;
-    lim.lead = half_turn_ ? ht.braking_lead_s : settings_.braking_lead_s;
+    lim.lead = sh.lead;
     profile(theta_t, omega_B.dot(a), lim, &s_t_, &v_t_);
   } else {
     ProfileLimits lim;

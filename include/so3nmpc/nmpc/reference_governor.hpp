@@ -236,7 +236,7 @@ class ReferenceGovernor {
 
   bool engaged() const { return engaged_; }
   /// The engagement flies the half-turn schedule (GovernorSettings::half_turn).
-  bool halfTurn() const { return engaged_ && half_turn_; }
+  bool halfTurn() const { return half_turn_; }
   /// R_U multiplier for the plan's nodes in the current engagement.
   double inputWeightFactor() const {
     return halfTurn() ? settings_.half_turn.input_weight_factor : settings_.input_weight_factor;
