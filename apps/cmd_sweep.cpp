@@ -141,6 +141,12 @@ Command addSweepCommand(CLI::App& parent) {
                   "Simulated time after the attitude is set [s]")
       ->check(CLI::Range(0.001, 3600.0))
       ->capture_default_str();
+  // A higher start measures the altitude each case takes (a crash from 5 m only says "more").
+  app->add_option_function<double>(
+         "--hover-altitude", [args](double z) { args->settings.hover_W.z() = z; },
+         "Altitude of the hover the cases start from [m]")
+      ->check(CLI::Range(0.1, 10000.0))
+      ->default_str("5");
   addControllerConfigOptions(app, &args->configs);
   app->add_option("--vehicle", args->vehicle,
                   "Vehicle YAML file (default: the paper's AscTec Firefly)");

@@ -16,7 +16,8 @@ J w_dot = M - w x J w and R <- R exp(w^ h) (Rodrigues) per substep. Only the thi
 (e3 in body coordinates) is integrated: it is all the altitude sees, and the update is the same
 rotation. Yaw is free; rotor drag and the horizontal motion are ignored; g = 9.81. SLSQP (SciPy)
 maximises the lowest altitude reached (at the command-interval ends), subject to: at the end of
-the horizon b3 within 10 deg of up, |w| <= 0.5 rad/s and v_z >= 0; Jacobians by batched forward
+the horizon b3 within 10 deg of up, |w| <= 0.5 rad/s (--yaw-free-end: |(w_x, w_y)| <= 0.5 rad/s,
+the spin about b3 braked later, level) and v_z >= 0; Jacobians by batched forward
 differences. The start is the best of a few runs of a simple feedback law (brake the rate, turn
 b3 up, then thrust against the sink); if it misses the end conditions (fast spins), a bounded
 least-squares phase first drives the end state to level and at rest. Prints the loss, the
@@ -28,8 +29,9 @@ tool is evidence that a case is physically unrecoverable from a 5 m hover, not a
 below 5 m is a proof, within this model (the schedule exists). The tool reports the best
 trajectory it evaluated that meets the end constraints (violation < 1e-4) and says honestly
 whether SLSQP converged or was stopped (--iterations, --max-time). Exit 0 if the reported
-trajectory meets the end constraints, 1 otherwise. A large yaw rate needs a longer --duration:
-the drag torque alone brakes only ~7 rad/s^2 on the Firefly (the tool prints the time). Needs
+trajectory meets the end constraints, 1 otherwise. A large yaw rate needs a longer --duration
+or --yaw-free-end: the drag torque alone brakes only ~7 rad/s^2 on the Firefly (the tool prints
+the time); a sweep case only has to be level and still by the end of its 10 s window. Needs
 python3 with numpy, scipy and yaml (Debian: python3-scipy, python3-yaml).
 """
 import argparse
@@ -40,7 +42,7 @@ import sys
 import time
 
 import numpy as np
-from scipy.optimize import least_squares, minimize
+from scipy.optimize import least_squares, linprog, minimize
 
 from vehicle_yaml import load_vehicle
 
@@ -118,6 +120,14 @@ def main():
                     help="stop SLSQP after this many seconds of run time")
     ap.add_argument("-v", "--verbose", action="store_true", help="progress every 10 iterations")
     ap.add_argument("--start-altitude", type=float, default=5.0, help="hover altitude [m]")
+    ap.add_argument("--save", metavar="CSV",
+                    help="write the reported schedule here: per command interval the state at "
+                    "its start (altitude, world up in body axes, body rate, delivered thrusts) "
+                    "and its commands")
+    ap.add_argument("--yaw-free-end", action="store_true",
+                    help="end condition on the roll/pitch rate only: the spin about b3 is left "
+                    "to be braked afterwards, level, at the hover collective (the tool prints "
+                    "how long that takes)")
     a = ap.parse_args()
     row = None
     if a.sweep_csv is not None:
@@ -140,6 +150,7 @@ def main():
     h = dt / sub
     N = int(round(a.duration / dt))
     nv = n * N
+    nw = 2 if a.yaw_free_end else 3  # body-rate components in the end condition
     eu = math.exp(-h / tu) if tu > 0.0 else 0.0
     ed = math.exp(-h / td) if td > 0.0 else 0.0
     R0 = quat_to_R(q)
@@ -208,14 +219,17 @@ def main():
         return (np.tile(s0, (B, 1)), np.tile(w0, (B, 1)), np.zeros(B), np.zeros(B),
                 np.full((B, n), m * G / n))
 
-    def sim_one(U, record=False):
-        """Nominal run of U (N, n): z per interval end and end state (sz, w, vz)."""
+    def sim_one(U, record=False, rows=None):
+        """Nominal run of U (N, n): z per interval end and end state (sz, w, vz); rows: a list
+        that gets the state at every interval start and the command of that interval."""
         st = init1()
         zs = np.zeros(N)
         hist = [(0.0, 0.0, 0.0, st[0][2], math.hypot(*st[1]), sum(st[4]), 0.0)]
         zlow = [0.0]
         Ul = U.tolist()
         for k in range(N):
+            if rows is not None:
+                rows.append([k * dt, st[2], st[3], *st[0], *st[1], *st[4], *Ul[k]])
             step1(st, Ul[k], zlow if record else None)
             zs[k] = st[2]
             if record:
@@ -244,12 +258,12 @@ def main():
         return zs[0], fin[0], (zs[1:] - zs[0]).T / eps, (fin[1:] - fin[0]).T / eps
 
     def end_con(fin):  # >= 0 when met
-        sz, w, vz = fin[0], fin[1:4], fin[4]
+        sz, w, vz = fin[0], fin[1:1 + nw], fin[4]
         return np.array([sz - LEVEL, RATE ** 2 - w @ w, vz])
 
     def end_jac(fin, dfin):  # dfin (5, nv)
-        w = fin[1:4]
-        return np.vstack([dfin[0], -2.0 * (w @ dfin[1:4]), dfin[4]])
+        w = fin[1:1 + nw]
+        return np.vstack([dfin[0], -2.0 * (w @ dfin[1:1 + nw]), dfin[4]])
 
     def violation(fin):
         c = end_con(fin)
@@ -333,13 +347,13 @@ def main():
     # drive the end state to level and at rest by bounded least squares (a little weight on
     # the altitude keeps the loss sensible), then maximise the lowest altitude from there.
     def residual(fin, zs):
-        return np.concatenate([[4.0 * (1.0 - fin[0])], fin[1:4], [min(fin[4], 0.0)],
+        return np.concatenate([[4.0 * (1.0 - fin[0])], fin[1:1 + nw], [min(fin[4], 0.0)],
                                0.05 * np.minimum(zs, 0.0)])
 
     def residual_jac(u):
         zs, fin, dz, dfin = sim_jac(u.reshape(N, n))
         dvz = dfin[4] if fin[4] < 0.0 else np.zeros(nv)
-        return np.vstack([-4.0 * dfin[0], dfin[1:4], dvz,
+        return np.vstack([-4.0 * dfin[0], dfin[1:1 + nw], dvz,
                           0.05 * np.where((zs < 0.0)[:, None], dz, 0.0)])
 
     if violation(fin0) > TOL and a.phase1 > 0:
@@ -407,7 +421,15 @@ def main():
     else:
         v_rep, src = res.x, "SLSQP's final iterate, INFEASIBLE"
     U = np.clip(v_rep[:nv].reshape(N, n), fmin, fmax)
-    zs, fin, hist = sim_one(U, record=True)
+    rows = []
+    zs, fin, hist = sim_one(U, record=True, rows=rows)
+    if a.save:
+        with open(a.save, "w", newline="") as fh:
+            wr = csv.writer(fh)
+            wr.writerow(["t_s", "z_m", "vz_m_s", "up_x", "up_y", "up_z", "omega_x_rad_s",
+                         "omega_y_rad_s", "omega_z_rad_s"]
+                        + [f"thrust_{i}_N" for i in range(n)] + [f"cmd_{i}_N" for i in range(n)])
+            wr.writerows(rows)
     viol = violation(fin)
     loss = -min(0.0, zs.min())
     loss_sub = -min(0.0, min(r[6] for r in hist))
@@ -428,9 +450,20 @@ def main():
     print(f"  model: {lag}, horizon {N * dt:.2f} s, commands every {dt * 1e3:.0f} ms, "
           f"{h * 1e3:.1f} ms substeps")
     print(f"altitude loss {loss:.3f} m (lowest over substeps {loss_sub:.3f} m), from {src}")
+    which = "|(w_x, w_y)|" if a.yaw_free_end else "|omega|"
     print(f"  end: tilt {math.degrees(math.acos(max(-1.0, min(1.0, fin[0])))):.2f} deg "
-          f"(<= 10), |omega| {np.linalg.norm(fin[1:4]):.3f} rad/s (<= {RATE}), vz "
+          f"(<= 10), {which} {np.linalg.norm(fin[1:1 + nw]):.3f} rad/s (<= {RATE}), vz "
           f"{fin[4]:.3f} m/s (>= 0); max violation {viol:.2e}")
+    if a.yaw_free_end:
+        # The largest yaw moment with the hover collective and no roll/pitch moment: what is
+        # left to stop the spin once level, without giving up altitude.
+        lp = linprog(-A[3], A_eq=A[:3], b_eq=[m * G, 0.0, 0.0], bounds=[(fmin, fmax)] * n)
+        lp2 = linprog(A[3], A_eq=A[:3], b_eq=[m * G, 0.0, 0.0], bounds=[(fmin, fmax)] * n)
+        if lp.success and lp2.success:
+            mz = min(-lp.fun, -lp2.fun)
+            print(f"  then the spin about b3 ({fin[3]:.2f} rad/s) is braked level at the hover "
+                  f"collective: {J[2, 2] * abs(fin[3]) / mz:.2f} s at the whole {mz:.3f} N m "
+                  f"there is, twice that at half of it")
     print(f"  SLSQP: {res.message} (status {res.status}, {res.nit} iterations, "
           f"{t_opt:.0f} s); its final iterate: loss {-min(0.0, zs_r.min()):.3f} m, "
           f"violation {viol_r:.2e}")

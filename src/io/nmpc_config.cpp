@@ -117,7 +117,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                 "saving_acceleration_fraction", "saving_deceleration_fraction",
                 "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
                 "coast_start_angle_deg", "coast_end_angle_deg", "coast_rate_rad_s",
-                "coast_thrust_fraction", "input_weight_factor", "half_turn"});
+                "coast_thrust_fraction", "input_weight_factor", "half_turn", "spin"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -198,6 +198,16 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
     ifPresent(h, hp, "input_weight_factor",
               [&](auto& v, auto& f) { t.input_weight_factor = rd.number(v, f); });
   });
+  ifPresent(n, path, "spin", [&](const YAML::Node& h, const std::string& hp) {
+    rd.checkMap(h, hp, {"enabled", "min_rate_rad_s", "exit_angle_deg", "step_deg"});
+    nmpc::SpinTarget& t = s->spin;
+    ifPresent(h, hp, "enabled", [&](auto& v, auto& f) { t.enabled = rd.boolean(v, f); });
+    ifPresent(h, hp, "min_rate_rad_s",
+              [&](auto& v, auto& f) { t.min_rate_rad_s = rd.number(v, f); });
+    ifPresent(h, hp, "exit_angle_deg",
+              [&](auto& v, auto& f) { t.exit_angle_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "step_deg", [&](auto& v, auto& f) { t.step_rad = rd.number(v, f) * kDeg; });
+  });
 }
 
 }  // namespace
@@ -230,6 +240,8 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"half_turn.tilt_band_rad", "half_turn.tilt_band_deg"},
                             {"half_turn.axis_band_rad", "half_turn.axis_band_deg"},
                             {"half_turn.boost_band_rad", "half_turn.boost_band_deg"},
+                            {"spin.exit_angle_rad", "spin.exit_angle_deg"},
+                            {"spin.step_rad", "spin.step_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"replan_angle_rad", "replan_angle_deg"}});

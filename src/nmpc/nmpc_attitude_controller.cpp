@@ -155,6 +155,7 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
   const bool governed = governor_.plan(R, omega, planned, f_min_, f_max_, &plan_);
   const bool base_free_heading = p.free_heading;
   info_.governor_engaged = governed;
+  info_.spin_target = governed && plan_.spin_target;
   const double cone = p.cone_cos_min;
   const double governed_input_scale = std::sqrt(governor_.inputWeightFactor());
   const double dt = ocp_.dt();
@@ -177,6 +178,18 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       // The saving schedule's collective is a request the moments come before: ask the thrust
       // cost for what the allocation delivers, or it pulls against U_ss.
       if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
+      if (plan_.spin_target) {
+        // That collective, without the path's moments (see SpinTarget).
+        p.R_d = plan_.R_spin;
+        p.omega_d = plan_.omega_spin;
+        p.free_heading = true;
+        p.free_yaw_rate = true;
+        p.input_weight_scale = 1.0;
+        Vec4 wrench(p.u_ss.sum(), 0.0, 0.0, 0.0);
+        p.u_ss = allocator_.allocate(wrench);
+        for (int i = 0; i < p.u_ss.size(); ++i) p.u_ss(i) = std::clamp(p.u_ss(i), f_min_(i), f_max_(i));
+        p.thrust_N = p.u_ss.sum();
+      }
     } else {
       p.R_d = t.R_d * so3::exp((tau + k * dt) * t.omega_d);
       p.omega_d = t.omega_d;

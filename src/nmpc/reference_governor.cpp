@@ -45,6 +45,21 @@ std::string halfTurnError(const HalfTurnSchedule& h) {
   return e.str();
 }
 
+/// The same for the spin target (prefixed spin.).
+std::string spinError(const SpinTarget& p) {
+  std::ostringstream e;
+  if (!(std::isfinite(p.min_rate_rad_s) && p.min_rate_rad_s > 0.0)) {
+    e << "spin.min_rate_rad_s must be positive, got " << p.min_rate_rad_s;
+  } else if (!(std::isfinite(p.exit_angle_rad) && p.exit_angle_rad >= 0.0 &&
+               p.exit_angle_rad < M_PI)) {
+    e << "spin.exit_angle_rad must be in [0, pi), got " << p.exit_angle_rad;
+  } else if (!(std::isfinite(p.step_rad) && p.step_rad > 0.0 && p.step_rad <= 0.5 * M_PI)) {
+    e << "spin.step_rad must be in (0, pi/2] (the error must stay below 90 deg), got "
+      << p.step_rad;
+  }
+  return e.str();
+}
+
 }  // namespace
 
 std::string validate(const GovernorSettings& s) {
@@ -107,8 +122,9 @@ std::string validate(const GovernorSettings& s) {
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
   }
-  if (e.tellp() == 0) return halfTurnError(s.half_turn);
-  return e.str();
+  if (e.tellp() != 0) return e.str();
+  const std::string half_turn = halfTurnError(s.half_turn);
+  return half_turn.empty() ? spinError(s.spin) : half_turn;
 }
 
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
@@ -305,6 +321,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     half_turn_ = false;
   if (coast) {
     out->nodes = N_ + 1;
+    out->spin_target = false;
     out->theta_tilt = theta_t;
     out->psi = 0.0;
     for (int k = 0; k <= N_; ++k) {
@@ -413,6 +430,22 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     out->alpha_ref[kk] = (out->omega_ref[kk + 1] - out->omega_ref[kk]) / dt_;
   }
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
+  out->spin_target = spinTarget(R, omega_B, b3d_W, R * a, out);
+  return true;
+}
+
+bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, const Vec3& b3d_W,
+                                   const Vec3& tilt_axis_W, GovernedReference* out) const {
+  const SpinTarget& sp = settings_.spin;
+  if (!sp.enabled || !(std::abs(omega_B.z()) > sp.min_rate_rad_s)) return false;
+  const Vec3 b3 = R.col(2);
+  const double angle = std::acos(std::clamp(b3.dot(b3d_W), -1.0, 1.0));
+  if (!(angle > sp.exit_angle_rad)) return false;
+  // Upside down b3 x b3_d vanishes: turn about the plan's (sticky) tilt axis.
+  Vec3 axis = b3.cross(b3d_W);
+  axis = axis.norm() > 1e-6 ? Vec3(axis.normalized()) : tilt_axis_W;
+  out->R_spin = so3::exp(std::min(angle, sp.step_rad) * axis) * R;
+  out->omega_spin = Vec3(0.0, 0.0, omega_B.z());
   return true;
 }
 

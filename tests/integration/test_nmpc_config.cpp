@@ -91,6 +91,11 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(x.braking_lead_s, y.braking_lead_s));
   EXPECT_TRUE(near(x.collective_lead_s, y.collective_lead_s));
   EXPECT_TRUE(near(x.input_weight_factor, y.input_weight_factor));
+  const nmpc::SpinTarget &u = g.spin, &v = h.spin;
+  EXPECT_EQ(u.enabled, v.enabled);
+  EXPECT_TRUE(near(u.min_rate_rad_s, v.min_rate_rad_s));
+  EXPECT_TRUE(near(u.exit_angle_rad, v.exit_angle_rad));
+  EXPECT_TRUE(near(u.step_rad, v.step_rad));
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
   EXPECT_TRUE(near(a.replan_angle_rad, b.replan_angle_rad));
 }
@@ -130,7 +135,8 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
            half_turn: {enabled: false, tilt_band_deg: 20, max_rate_rad_s: 1, axis_band_deg: 5,
                        acceleration_fraction: 0.7,
                        deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
-                       braking_lead_s: 0.02, collective_lead_s: 0.03, input_weight_factor: 6}}
+                       braking_lead_s: 0.02, collective_lead_s: 0.03, input_weight_factor: 6},
+           spin: {enabled: false, min_rate_rad_s: 5, exit_angle_deg: 25, step_deg: 45}}
 control_period_s: 0.01
 replan_angle_deg: 45
 )",
@@ -169,6 +175,11 @@ replan_angle_deg: 45
   EXPECT_EQ(h.braking_lead_s, 0.02);
   EXPECT_EQ(h.collective_lead_s, 0.03);
   EXPECT_EQ(h.input_weight_factor, 6.0);
+  const nmpc::SpinTarget& sp = s.governor.spin;
+  EXPECT_FALSE(sp.enabled);
+  EXPECT_EQ(sp.min_rate_rad_s, 5.0);
+  EXPECT_NEAR(sp.exit_angle_rad, 25 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(sp.step_rad, 45 * M_PI / 180, 1e-12);
   EXPECT_EQ(s.control_period_s, 0.01);
   EXPECT_NEAR(s.replan_angle_rad, M_PI / 4, 1e-12);
 }
@@ -206,6 +217,18 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("governor.half_turn.boost_fraction"), std::string::npos) << e;
   e = errorOf("governor:\n  half_turn: {typo: 1}\n");
   EXPECT_NE(e.find("typo"), std::string::npos) << e;
+  // Past 90 deg the target's e_R would pull the wrong way; the file's degrees are named.
+  e = errorOf("governor:\n  spin:\n    step_deg: 100\n");
+  EXPECT_NE(e.find("test.yaml:3: governor.spin.step_deg: must be in (0, pi/2]"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("the file says 100"), std::string::npos) << e;
+  e = errorOf("governor:\n  spin: {min_rate_rad_s: 0}\n");
+  EXPECT_NE(e.find("governor.spin.min_rate_rad_s: must be positive"), std::string::npos) << e;
+  e = errorOf("governor:\n  spin: {exit_angle_deg: -1}\n");
+  EXPECT_NE(e.find("governor.spin.exit_angle_deg"), std::string::npos) << e;
+  e = errorOf("governor:\n  spin: [1, 2]\n");
+  EXPECT_NE(e.find("expected a map of keys"), std::string::npos) << e;
   e = errorOf("governor:\n  saving_boost_band_deg: 200\n");
   EXPECT_NE(e.find("test.yaml:2: governor.saving_boost_band_deg"), std::string::npos) << e;
   e = errorOf("governor:\n  saving_reversal_fraction: 0\n");

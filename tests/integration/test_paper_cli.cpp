@@ -97,6 +97,23 @@ TEST_F(PaperCli, RunAttitudeSweepFliesTheSweep) {
   EXPECT_NE(json.find("\"cases\": 1003"), std::string::npos) << json;
 }
 
+// `--hover-altitude` moves the start (and the hover the cases must return to) up; the metrics
+// say where the cases started, and a height that is not one is a usage error naming the option.
+TEST_F(PaperCli, SweepHoverAltitudeMovesTheStart) {
+  const fs::path out = dir_ / "high";
+  const Result r = run("sweep --controller geometric --count 1 --window 1 --hover-altitude 30 "
+                       "--out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = slurp(out / "metrics.json");
+  const std::size_t at = json.find("\"hover_m\"");
+  ASSERT_NE(at, std::string::npos) << json;
+  EXPECT_NE(json.find("30.0", at), std::string::npos) << json;
+  EXPECT_LT(json.find("30.0", at), json.find(']', at)) << json;
+  const Result bad = run("sweep --controller geometric --count 1 --hover-altitude -1");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--hover-altitude"), std::string::npos) << bad.err;
+}
+
 // `sweep --case N` flies that case alone, as the full sweep flies it, and logs it in full; a case
 // outside the sweep is a usage error that names the range.
 TEST_F(PaperCli, SweepCaseFliesOneCaseWithItsLog) {

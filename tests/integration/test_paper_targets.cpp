@@ -114,30 +114,54 @@ TEST(PaperTargetsNmpc, AttitudeSweepFromRestAllCasesRecover) {
   EXPECT_DOUBLE_EQ(r.success_rate, 1.0);
 }
 
-// Thrown 11-12 m off by a spinning start (cases 25 and 84 of `so3nmpc sweep --count 100`,
-// seed 1), the vehicle is home within the 10 s window: the position loop's cruise back
-// (return_speed_m_s). At the plain clipped law's 1.6 m/s both were still 1.8-2.2 m out.
-TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
-  auto c = makeController("nmpc", firefly());
+/// Case i of `so3nmpc sweep --count 100` (seed 1), flown as the sweep flies it.
+struct OneCase {
+  SweepCase initial;
+  SweepCaseResult result;
+};
+OneCase flySweepCase(Controller& c, int i) {
   AttitudeSweepSettings s;
   s.random_cases = 100;
   const std::vector<SweepCase> cases =
       attitudeSweepCases(s, firefly().params().omega_max_rad_s, 1);
-  for (const int i : {25, 84}) {
-    c->reset();
-    ScenarioOptions o;
-    o.seed = 1 + static_cast<std::uint64_t>(i);
-    const SweepCaseResult r =
-        runSweepCase(cases[static_cast<std::size_t>(i)], s, o, firefly(), *c);
+  c.reset();
+  ScenarioOptions o;
+  o.seed = 1 + static_cast<std::uint64_t>(i);
+  const SweepCase& k = cases[static_cast<std::size_t>(i)];
+  return {k, runSweepCase(k, s, o, firefly(), c)};
+}
+
+// Thrown 12-13 m off by a spinning start (cases 45 and 77), the vehicle is home within the 10 s
+// window: the position loop's cruise back (return_speed_m_s). (Cases 25 and 84 were the far
+// ones here, 11-12 m, before the governor's spin target; now 8.0 and 6.7 m.)
+TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
+  auto c = makeController("nmpc", firefly());
+  for (const int i : {45, 77}) {
+    const SweepCaseResult r = flySweepCase(*c, i).result;
     EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
-    EXPECT_GT(r.metrics.max_position_error_m, 8.0) << "case " << i << " is no longer a far one";
+    EXPECT_GT(r.metrics.max_position_error_m, 10.0) << "case " << i << " is no longer a far one";
   }
 }
 
-// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 77 of 103
-// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); 21 crash,
-// all with a large tilt and a fast initial yaw, 12 of them probably beyond any controller from
-// 5 m (tools/recovery_floor.py; docs/experiments.md), so 1.0 looks out of reach (issue 4).
+// Started spinning fast about b3 with b3 74-146 deg from up (cases 9, 74 and 95; all three
+// crashed from 5 m before the governor's spin target), the vehicle is home and has lost less
+// than 3.6 m (measured 2.90, 2.10 and 3.42 m; the least possible, tools/recovery_floor.py: 2.06,
+// 1.52 and 2.70 m).
+TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
+  auto c = makeController("nmpc", firefly());
+  for (const int i : {9, 74, 95}) {
+    const OneCase k = flySweepCase(*c, i);
+    EXPECT_GT(std::abs(k.initial.omega_B.z()), 4.0) << "case " << i << " is no longer a fast spin";
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_LT(k.result.metrics.altitude_loss_m, 3.6) << "case " << i;
+  }
+}
+
+// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 89 of 103
+// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); 8 crash, 7 of
+// them where tools/recovery_floor.py finds no schedule losing less than 5.2 m (evidence, not
+// proof: case 49's 5.3 m is beaten by the NMPC's 4.3 m), and 6 are still flying back from
+// 13-16 m when the 10 s window closes (docs/experiments.md), so 1.0 is out of reach (issue 4).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;

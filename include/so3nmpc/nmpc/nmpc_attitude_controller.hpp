@@ -57,6 +57,8 @@ struct NmpcStepInfo {
   double feedback_time_s = 0.0;
   double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
   bool governor_engaged = false;
+  /// ... with the spin target (GovernorSettings::spin) instead of its path.
+  bool spin_target = false;
   /// This step's measurement was replan_angle_rad or more off the prediction: re-planned first.
   bool replanned = false;
   bool target_rejected = false;  ///< the target was unusable; the last good one was used

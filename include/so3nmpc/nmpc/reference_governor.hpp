@@ -84,6 +84,28 @@ struct HalfTurnSchedule {
   double input_weight_factor = 10.0;
 };
 
+/// Recovery from a fast spin about b3 (the sweep's large initial yaw rates). A path that tilts b3
+/// about a horizontal axis at a planned rate v while the body spins at r about b3 needs a moment
+/// of J_zz |r| v across that axis just to stay straight (the gyroscopic coupling): 2.6 N m for
+/// 6 rad/s of tilt at 4.4 rad/s of spin on the Firefly, more than its rotors give. Tracking such
+/// a path, the NMPC spends its moments holding the path and brakes the transverse rate that the
+/// nutation would have carried up, then tilts from rest against the gyroscopic stiffness. While
+/// |omega_z| exceeds min_rate_rad_s and b3 is more than exit_angle_rad from b3_d, every node
+/// therefore gets one target instead of the path: b3 turned toward b3_d by at most step_rad (the
+/// error stays below 90 deg, where e_R still pulls the right way), the heading and the yaw rate
+/// free, the current spin as the reference rate and no moment in U_ss, so the OCP, whose model
+/// has the gyroscopic terms, chooses the moments over its horizon. The collective is what the
+/// path's moments would take of the plan's request (asking for none upside down would leave no
+/// moment either: f >= f_min).
+/// Below exit_angle_rad the path takes over again and brakes the spin. Measured (100-case sweep,
+/// seeds 1 / 2 / 3): 89 / 85 / 89 of 103 home instead of 77 / 72 / 74; docs/formulation.md.
+struct SpinTarget {
+  bool enabled = true;
+  double min_rate_rad_s = 3.0;
+  double exit_angle_rad = 20.0 * M_PI / 180.0;
+  double step_rad = 75.0 * M_PI / 180.0;
+};
+
 struct GovernorSettings {
   bool enabled = true;
   /// The governor takes over when the geodesic error angle(R^T R_d) (the tilt error, if the
@@ -180,6 +202,7 @@ struct GovernorSettings {
   /// A half-turn from rest flies the schedule above instead of the saving_* shares (with the
   /// altitude-saving collective only).
   HalfTurnSchedule half_turn;
+  SpinTarget spin;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -201,6 +224,12 @@ struct GovernedReference {
   std::array<double, kMaxNodes> tilt_left;
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
+  /// SpinTarget applies: every node's attitude reference is R_spin with the rate omega_spin (in
+  /// its frame), heading and yaw rate free. The path above is still planned: its moments set
+  /// the collective (what they need of it), which the target keeps, without the moments.
+  bool spin_target = false;
+  Mat3 R_spin = Mat3::Identity();
+  Vec3 omega_spin = Vec3::Zero();
 };
 
 /// Angular acceleration [rad/s^2] the rotors can surely give about body axis `a` (unit) at
@@ -261,6 +290,10 @@ class ReferenceGovernor {
   void profile(double goal, double v0, const ProfileLimits& lim,
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
+
+  /// Sets out->R_spin and out->omega_spin when SpinTarget applies; says whether it does.
+  bool spinTarget(const Mat3& R, const Vec3& omega_B, const Vec3& b3d_W, const Vec3& tilt_axis_W,
+                  GovernedReference* out) const;
 
   const Vehicle* vehicle_;
   GovernorSettings settings_;

@@ -234,6 +234,15 @@ TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
     cmd = c.update(i == 50 ? bad : estimate(attitudeOf(x), rateOf(x)), target());
     c.ocp().dynamics(x, cmd.thrust_N, &x);
   }
+  // A fast spin about b3, far from level: the governor's spin target.
+  x = packAttitude(so3::exp(Vec3(1.9, 0.2, 0.0)), Vec3(1.0, 0.0, 9.0));
+  int spin_steps = 0;
+  for (int i = 0; i < 10; ++i) {
+    cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+    spin_steps += c.lastStep().spin_target ? 1 : 0;
+  }
+  EXPECT_GT(spin_steps, 0);
   c.notifyRotorFailure(1);
   for (int i = 0; i < 10; ++i) cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   const std::size_t n = guard.count();

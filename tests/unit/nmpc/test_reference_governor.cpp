@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <limits>
@@ -273,8 +274,12 @@ TEST(ReferenceGovernor, PlanDoesNotAllocate) {
   g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), falling, lo, hi, &out);
   g.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(-10, 0, 0), falling, lo, hi, &out);
   g.plan(so3::exp(Vec3(8 * kDeg, 0, 0)), Vec3(-3, 0, 0), falling, lo, hi, &out);
-  EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(g.halfTurn());
+  // A fast spin about b3: the spin target.
+  g.reset();
+  g.plan(so3::exp(Vec3(100 * kDeg, 0, 0)), Vec3(1, 0, 8), t, lo, hi, &out);
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_TRUE(out.spin_target);
 }
 
 TEST(GovernorSettings, ValidationNamesTheField) {
@@ -300,6 +305,66 @@ TEST(GovernorSettings, ValidationNamesTheField) {
   EXPECT_THROW(ReferenceGovernor(firefly(), s, Vec3::Ones(), kDt, kN), std::invalid_argument);
   EXPECT_THROW(ReferenceGovernor(firefly(), GovernorSettings{}, Vec3::Ones(), kDt, 0),
                std::invalid_argument);
+  s = GovernorSettings{};
+  s.spin.step_rad = 100 * kDeg;  // the target's error would pass 90 deg
+  EXPECT_NE(validate(s).find("spin.step_rad"), std::string::npos);
+  s = GovernorSettings{};
+  s.spin.min_rate_rad_s = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(validate(s).find("spin.min_rate_rad_s"), std::string::npos);
+  s = GovernorSettings{};
+  s.spin.exit_angle_rad = M_PI;
+  EXPECT_NE(validate(s).find("spin.exit_angle_rad"), std::string::npos);
+}
+
+// Spinning fast about b3 far from b3_d, the nodes get one target: b3 turned step_rad toward b3_d
+// in the plane of the two (all the way when nearer), the current spin as its rate; the path is
+// still planned (its moments set the collective). Not near b3_d, not at a slow spin, not when off.
+TEST(ReferenceGovernor, SpinTargetTurnsB3TowardB3dAndKeepsTheSpin) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const Vec3 e3 = Vec3::UnitZ();
+  const auto angle = [](const Vec3& a, const Vec3& b) {
+    return std::acos(std::clamp(a.dot(b), -1.0, 1.0));
+  };
+  const auto planned = [&](const Mat3& R, const Vec3& w, const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    EXPECT_TRUE(g.plan(R, w, t, lo, hi, &out));
+    return out;
+  };
+  const SpinTarget sp;
+  const Mat3 R = so3::exp(Vec3(0, 0, 0.7)) * so3::exp(Vec3(100 * kDeg, 0, 0));
+  GovernedReference out = planned(R, Vec3(1, -2, 8));
+  ASSERT_TRUE(out.spin_target);
+  const Vec3 b3 = R.col(2), b3_t = out.R_spin.col(2);
+  EXPECT_NEAR(angle(b3, b3_t), sp.step_rad, 1e-9);
+  EXPECT_NEAR(angle(b3_t, e3), 100 * kDeg - sp.step_rad, 1e-9);
+  EXPECT_NEAR(b3_t.dot(b3.cross(e3)), 0.0, 1e-9);  // in the plane of b3 and b3_d
+  EXPECT_TRUE(out.omega_spin.isApprox(Vec3(0, 0, 8)));
+  EXPECT_TRUE(out.R_ref[0].isApprox(R, 1e-12));  // the path from the anchor, as ever
+  EXPECT_LT((out.R_spin.transpose() * out.R_spin - Mat3::Identity()).norm(), 1e-12);
+  // Nearer than the step: b3_d itself.
+  out = planned(so3::exp(Vec3(50 * kDeg, 0, 0)), Vec3(0, 0, -6));
+  ASSERT_TRUE(out.spin_target);
+  EXPECT_NEAR(angle(out.R_spin.col(2), e3), 0.0, 1e-9);
+  // Exactly upside down (b3 x b3_d = 0): turned about the plan's tilt axis, still step_rad.
+  out = planned(so3::exp(Vec3(M_PI, 0, 0)), Vec3(0, 0, 8));
+  ASSERT_TRUE(out.spin_target);
+  EXPECT_NEAR(angle(out.R_spin.col(2), e3), M_PI - sp.step_rad, 1e-9);
+  // Within the exit angle of b3_d, at a slow spin, or switched off: the path alone.
+  GovernorSettings wide;
+  wide.release_angle_rad = 5 * kDeg;
+  {
+    ReferenceGovernor g = makeGovernor(wide);
+    GovernedReference o;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(40 * kDeg, 0, 0)), Vec3(0, 0, 8), t, lo, hi, &o));
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(15 * kDeg, 0, 0)), Vec3(0, 0, 8), t, lo, hi, &o));
+    EXPECT_FALSE(o.spin_target);
+  }
+  EXPECT_FALSE(planned(R, Vec3(1, -2, 2.5)).spin_target);
+  GovernorSettings off;
+  off.spin.enabled = false;
+  EXPECT_FALSE(planned(R, Vec3(1, -2, 8), off).spin_target);
 }
 
 }  // namespace
