@@ -83,7 +83,7 @@
 #       enabled                      bool                                 true
 #       min_rate_rad_s               rad/s         > 0                    3
 #       exit_angle_deg               deg           [0, 180)               20
-#       step_deg                     deg           (0, 90]                75
+#       step_deg                     deg           (0, 90)                75
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -210,14 +210,16 @@ governor:
     braking_lead_s: 0.01
     collective_lead_s: 0.02
     input_weight_factor: 10.0
-  # Spinning about b3 faster than 3 rad/s with b3 more than 20 deg from b3_d (the sweep's fast
-  # initial yaw rates), the NMPC is given one target instead of the path: b3 turned 75 deg toward
-  # b3_d (or all the way), heading and yaw rate free, the path's collective without its moments.
-  # Tilting a spinning body along a straight path takes a moment J_zz |omega_z| v across it that
-  # the rotors do not have; the OCP's model, which has the gyroscopic terms, steers the nutation
-  # instead. Measured on the 100-case sweep (seeds 1 / 2 / 3): 89 / 85 / 89 of 103 home instead
-  # of 77 / 72 / 74; step 60 deg: 87 / 85 / 89, 90 deg: 88 / 84 / 89, 120 deg: 81; the
-  # min rate 2 or 4 rad/s: 87 (seed 1, step 60). flip_recovery, spiral and the squares unchanged.
+  # Spinning about b3 faster than 3 rad/s with the tilt left above 20 deg (the sweep's fast
+  # initial yaw rates), the NMPC is given one target instead of the path: the attitude turned
+  # 75 deg along the plan's tilt (or all the way), heading and yaw rate free, the spin about the
+  # target's b3 as its rate, the path's collective without its moments. Tilting a spinning body
+  # along a straight path takes a moment J_zz |omega_z| v across it that the rotors do not have;
+  # the OCP's model, which has the gyroscopic terms, steers the nutation instead. Measured on
+  # the 100-case sweep (seeds 1 / 2 / 3): 89 / 86 / 89 of 103 home instead of 77 / 72 / 74;
+  # before the hysteresis, step 60 deg: 87 / 85 / 89, 75 deg: 89 / 85 / 89, 90 deg (the bound,
+  # where e_R's slope vanishes): 88 / 84 / 89, 120 deg: 81 (seed 1); min rate 2 or 4 rad/s: 87
+  # (seed 1, step 60). flip_recovery, spiral and the squares unchanged.
   spin:
     enabled: true
     min_rate_rad_s: 3.0

@@ -53,8 +53,8 @@ std::string spinError(const SpinTarget& p) {
   } else if (!(std::isfinite(p.exit_angle_rad) && p.exit_angle_rad >= 0.0 &&
                p.exit_angle_rad < M_PI)) {
     e << "spin.exit_angle_rad must be in [0, pi), got " << p.exit_angle_rad;
-  } else if (!(std::isfinite(p.step_rad) && p.step_rad > 0.0 && p.step_rad <= 0.5 * M_PI)) {
-    e << "spin.step_rad must be in (0, pi/2] (the error must stay below 90 deg), got "
+  } else if (!(std::isfinite(p.step_rad) && p.step_rad > 0.0 && p.step_rad < 0.5 * M_PI)) {
+    e << "spin.step_rad must be in (0, pi/2) (the error must stay below 90 deg), got "
       << p.step_rad;
   }
   return e.str();
@@ -193,6 +193,7 @@ void ReferenceGovernor::reset() {
   coasting_ = false;
   coast_used_ = false;
   half_turn_ = false;
+  spinning_ = false;
 }
 
 void ReferenceGovernor::profile(double goal, double v0, const ProfileLimits& lim,
@@ -321,7 +322,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     half_turn_ = false;
   if (coast) {
     out->nodes = N_ + 1;
-    out->spin_target = false;
+    out->spin_target = spinning_ = false;
     out->theta_tilt = theta_t;
     out->psi = 0.0;
     for (int k = 0; k <= N_; ++k) {
@@ -430,21 +431,24 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     out->alpha_ref[kk] = (out->omega_ref[kk + 1] - out->omega_ref[kk]) / dt_;
   }
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
-  out->spin_target = spinTarget(R, omega_B, b3d_W, R * a, out);
+  out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
   return true;
 }
 
-bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, const Vec3& b3d_W,
-                                   const Vec3& tilt_axis_W, GovernedReference* out) const {
+bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, double theta_t,
+                                   const Vec3& a, const RotorVec& f_min, const RotorVec& f_max,
+                                   GovernedReference* out) {
   const SpinTarget& sp = settings_.spin;
-  if (!sp.enabled || !(std::abs(omega_B.z()) > sp.min_rate_rad_s)) return false;
-  const Vec3 b3 = R.col(2);
-  const double angle = std::acos(std::clamp(b3.dot(b3d_W), -1.0, 1.0));
-  if (!(angle > sp.exit_angle_rad)) return false;
-  // Upside down b3 x b3_d vanishes: turn about the plan's (sticky) tilt axis.
-  Vec3 axis = b3.cross(b3d_W);
-  axis = axis.norm() > 1e-6 ? Vec3(axis.normalized()) : tilt_axis_W;
-  out->R_spin = so3::exp(std::min(angle, sp.step_rad) * axis) * R;
+  const int n = vehicle_->rotorCount();
+  const double spin = std::abs(omega_B.z());
+  // Hysteresis, so noise at either threshold does not switch the references every step.
+  spinning_ = sp.enabled && (f_max.head(n).array() > f_min.head(n).array()).all() &&
+              (spinning_ ? spin > kSpinLeaveRate * sp.min_rate_rad_s &&
+                               theta_t > sp.exit_angle_rad
+                         : spin > sp.min_rate_rad_s && theta_t > sp.exit_angle_rad + kSpinBand);
+  if (!spinning_) return false;
+  // Along the plan's tilt: toward b3_d, and about the sticky axis near upside down.
+  out->R_spin = R * so3::exp(std::min(theta_t, sp.step_rad) * a);
   out->omega_spin = Vec3(0.0, 0.0, omega_B.z());
   return true;
 }

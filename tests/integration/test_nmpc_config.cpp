@@ -219,7 +219,7 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("typo"), std::string::npos) << e;
   // Past 90 deg the target's e_R would pull the wrong way; the file's degrees are named.
   e = errorOf("governor:\n  spin:\n    step_deg: 100\n");
-  EXPECT_NE(e.find("test.yaml:3: governor.spin.step_deg: must be in (0, pi/2]"),
+  EXPECT_NE(e.find("test.yaml:3: governor.spin.step_deg: must be in (0, pi/2)"),
             std::string::npos)
       << e;
   EXPECT_NE(e.find("the file says 100"), std::string::npos) << e;

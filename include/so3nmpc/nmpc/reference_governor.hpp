@@ -86,19 +86,24 @@ struct HalfTurnSchedule {
 
 /// Recovery from a fast spin about b3 (the sweep's large initial yaw rates). A path that tilts b3
 /// about a horizontal axis at a planned rate v while the body spins at r about b3 needs a moment
-/// of J_zz |r| v across that axis just to stay straight (the gyroscopic coupling): 2.6 N m for
-/// 6 rad/s of tilt at 4.4 rad/s of spin on the Firefly, more than its rotors give. Tracking such
-/// a path, the NMPC spends its moments holding the path and brakes the transverse rate that the
+/// of about J_zz |r| v across that axis just to stay straight (the gyroscopic coupling; exactly
+/// that for J_xx = J_yy, within 11 % on the Firefly): 2.6 N m for 6 rad/s of tilt at 4.4 rad/s of
+/// spin, about all its rotors give (2.3 N m about pitch, 2.6 N m about roll). Tracking such a
+/// path, the NMPC spends its moments holding the path and brakes the transverse rate that the
 /// nutation would have carried up, then tilts from rest against the gyroscopic stiffness. While
-/// |omega_z| exceeds min_rate_rad_s and b3 is more than exit_angle_rad from b3_d, every node
-/// therefore gets one target instead of the path: b3 turned toward b3_d by at most step_rad (the
-/// error stays below 90 deg, where e_R still pulls the right way), the heading and the yaw rate
-/// free, the current spin as the reference rate and no moment in U_ss, so the OCP, whose model
-/// has the gyroscopic terms, chooses the moments over its horizon. The collective is what the
-/// path's moments would take of the plan's request (asking for none upside down would leave no
-/// moment either: f >= f_min).
-/// Below exit_angle_rad the path takes over again and brakes the spin. Measured (100-case sweep,
-/// seeds 1 / 2 / 3): 89 / 85 / 89 of 103 home instead of 77 / 72 / 74; docs/formulation.md.
+/// |omega_z| exceeds min_rate_rad_s and the tilt left exceeds exit_angle_rad (entered 5 deg
+/// above it, left below 0.8 min_rate_rad_s or below the angle; every rotor working), every node
+/// therefore gets one target instead of the path: the attitude turned along the plan's tilt by
+/// at most step_rad (toward b3_d, about the sticky axis near upside down; the error stays below
+/// 90 deg, where e_R still pulls the right way), heading and yaw rate free, and as its rate the
+/// spin about the target's b3 (r b3_target), which seen from the body asks for a transverse
+/// rate r sin(step) about a x e3, at right angles to the tilt axis a: the angular momentum leans
+/// toward the target and b3 follows it. U_ss has no moment, so the OCP, whose model has the
+/// gyroscopic terms, chooses the moments over its horizon. The collective is what the path's
+/// moments would take of the plan's request (asking for none upside down would leave no moment
+/// either: f >= f_min). Below the exit the path takes over again and brakes the spin. Measured
+/// (100-case sweep, seeds 1 / 2 / 3): 89 / 86 / 89 of 103 home instead of 77 / 72 / 74;
+/// docs/formulation.md, section 5.
 struct SpinTarget {
   bool enabled = true;
   double min_rate_rad_s = 3.0;
@@ -225,7 +230,7 @@ struct GovernedReference {
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
   /// SpinTarget applies: every node's attitude reference is R_spin with the rate omega_spin (in
-  /// its frame), heading and yaw rate free. The path above is still planned: its moments set
+  /// the frame of R_spin: the current spin about its b3), heading and yaw rate free. The path above is still planned: its moments set
   /// the collective (what they need of it), which the target keeps, without the moments.
   bool spin_target = false;
   Mat3 R_spin = Mat3::Identity();
@@ -291,9 +296,13 @@ class ReferenceGovernor {
                std::array<double, GovernedReference::kMaxNodes>* s,
                std::array<double, GovernedReference::kMaxNodes>* v) const;
 
-  /// Sets out->R_spin and out->omega_spin when SpinTarget applies; says whether it does.
-  bool spinTarget(const Mat3& R, const Vec3& omega_B, const Vec3& b3d_W, const Vec3& tilt_axis_W,
-                  GovernedReference* out) const;
+  /// Sets out->R_spin and out->omega_spin when SpinTarget applies (entered above
+  /// exit_angle_rad + kSpinBand and min_rate_rad_s, left below exit_angle_rad or
+  /// kSpinLeaveRate x min_rate_rad_s); says whether it does.
+  bool spinTarget(const Mat3& R, const Vec3& omega_B, double theta_t, const Vec3& a,
+                  const RotorVec& f_min, const RotorVec& f_max, GovernedReference* out);
+  static constexpr double kSpinBand = 5.0 * M_PI / 180.0;
+  static constexpr double kSpinLeaveRate = 0.8;
 
   const Vehicle* vehicle_;
   GovernorSettings settings_;
@@ -306,6 +315,7 @@ class ReferenceGovernor {
   bool coasting_ = false;
   bool coast_used_ = false;
   bool half_turn_ = false;
+  bool spinning_ = false;  ///< the spin target applies (with its hysteresis)
   Vec3 sticky_axis_W_ = Vec3::Zero();
   std::array<double, GovernedReference::kMaxNodes> s_t_{}, v_t_{}, s_y_{}, v_y_{};
 };

@@ -224,6 +224,28 @@ TEST(NmpcAttitudeController, ControlPeriodSetsTheShift) {
   }
 }
 
+// With the governor's spin target every node asks for the one target attitude, heading and yaw
+// rate free, at the ordinary input weight, and U_ss is a collective with no moment whose sum is
+// the thrust asked for.
+TEST(NmpcAttitudeController, SpinTargetNodesAskForTheTargetWithoutMoments) {
+  NmpcAttitudeController c(firefly());
+  const Vec12 x = packAttitude(so3::exp(Vec3(1.9, 0.2, 0.0)), Vec3(1.0, 0.0, 9.0));
+  c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  ASSERT_TRUE(c.lastStep().spin_target);
+  const ocp::NodeParams& p0 = c.solver().nodeParams(0);
+  for (int k = 0; k <= c.ocp().N(); ++k) {
+    const ocp::NodeParams& p = c.solver().nodeParams(k);
+    EXPECT_TRUE(p.R_d.isApprox(p0.R_d, 1e-12)) << "node " << k;
+    EXPECT_TRUE(p.free_heading && p.free_yaw_rate) << "node " << k;
+    EXPECT_EQ(p.input_weight_scale, 1.0) << "node " << k;
+    const Vec4 w = firefly().allocation() * p.u_ss;
+    EXPECT_LT(w.tail<3>().norm(), 1e-6) << "node " << k;
+    EXPECT_NEAR(p.thrust_N, p.u_ss.sum(), 1e-9) << "node " << k;
+  }
+  // The target leans b3 up toward level, away from the measured 110 deg.
+  EXPECT_GT(p0.R_d(2, 2), attitudeOf(x)(2, 2) + 0.5);
+}
+
 TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
   NmpcAttitudeController c(firefly());
   Vec12 x = packAttitude(so3::exp(Vec3(2.8, 0.3, 0.0)), Vec3::Zero());  // governor engaged

@@ -347,10 +347,14 @@ TEST(ReferenceGovernor, SpinTargetTurnsB3TowardB3dAndKeepsTheSpin) {
   out = planned(so3::exp(Vec3(50 * kDeg, 0, 0)), Vec3(0, 0, -6));
   ASSERT_TRUE(out.spin_target);
   EXPECT_NEAR(angle(out.R_spin.col(2), e3), 0.0, 1e-9);
-  // Exactly upside down (b3 x b3_d = 0): turned about the plan's tilt axis, still step_rad.
-  out = planned(so3::exp(Vec3(M_PI, 0, 0)), Vec3(0, 0, 8));
+  // Upside down (b3 x b3_d = 0) at a heading: turned about the plan's (sticky) tilt axis, as
+  // its path's first step turns.
+  const Mat3 R_up = so3::exp(Vec3(0, 0, 0.7)) * so3::exp(Vec3(M_PI, 0, 0));
+  out = planned(R_up, Vec3(0, 0, 8));
   ASSERT_TRUE(out.spin_target);
   EXPECT_NEAR(angle(out.R_spin.col(2), e3), M_PI - sp.step_rad, 1e-9);
+  const Vec3 path_step = out.R_ref[1].col(2) - R_up.col(2);
+  EXPECT_GT(path_step.dot(out.R_spin.col(2) - R_up.col(2)), 0.0);
   // Within the exit angle of b3_d, at a slow spin, or switched off: the path alone.
   GovernorSettings wide;
   wide.release_angle_rad = 5 * kDeg;
@@ -365,6 +369,34 @@ TEST(ReferenceGovernor, SpinTargetTurnsB3TowardB3dAndKeepsTheSpin) {
   GovernorSettings off;
   off.spin.enabled = false;
   EXPECT_FALSE(planned(R, Vec3(1, -2, 8), off).spin_target);
+  // Not with a failed rotor (no range).
+  {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference o;
+    RotorVec hi_failed = hi;
+    hi_failed(0) = 0.0;
+    ASSERT_TRUE(g.plan(R, Vec3(1, -2, 8), t, lo, hi_failed, &o));
+    EXPECT_FALSE(o.spin_target);
+  }
+  // Hysteresis: entered only 5 deg above the exit angle and above min_rate_rad_s; once in, it
+  // stays down to 0.8 min_rate_rad_s and the exit angle itself.
+  {
+    ReferenceGovernor g = makeGovernor(wide);
+    GovernedReference o;
+    const Mat3 R23 = so3::exp(Vec3(23 * kDeg, 0, 0)), R60 = so3::exp(Vec3(60 * kDeg, 0, 0));
+    ASSERT_TRUE(g.plan(R60, Vec3(0, 0, 2.8), t, lo, hi, &o));
+    EXPECT_FALSE(o.spin_target);  // engaged, but 2.8 rad/s: below min_rate_rad_s
+    ASSERT_TRUE(g.plan(R23, Vec3(0, 0, 8), t, lo, hi, &o));
+    EXPECT_FALSE(o.spin_target);  // 23 deg: below exit + 5
+    ASSERT_TRUE(g.plan(R60, Vec3(0, 0, 8), t, lo, hi, &o));
+    EXPECT_TRUE(o.spin_target);
+    ASSERT_TRUE(g.plan(R23, Vec3(0, 0, 2.6), t, lo, hi, &o));
+    EXPECT_TRUE(o.spin_target);  // in: 23 deg > 20, 2.6 > 0.8 x 3 rad/s
+    ASSERT_TRUE(g.plan(R23, Vec3(0, 0, 2.2), t, lo, hi, &o));
+    EXPECT_FALSE(o.spin_target);  // out below 2.4 rad/s ...
+    ASSERT_TRUE(g.plan(R23, Vec3(0, 0, 2.6), t, lo, hi, &o));
+    EXPECT_FALSE(o.spin_target);  // ... and not back in at 23 deg
+  }
 }
 
 }  // namespace
