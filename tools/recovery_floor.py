@@ -150,7 +150,8 @@ def main():
     h = dt / sub
     N = int(round(a.duration / dt))
     nv = n * N
-    nw = 2 if a.yaw_free_end else 3  # body-rate components in the end condition
+    # The body-rate components of the end state (sz, w, vz) the end condition bounds.
+    W = slice(1, 3) if a.yaw_free_end else slice(1, 4)
     eu = math.exp(-h / tu) if tu > 0.0 else 0.0
     ed = math.exp(-h / td) if td > 0.0 else 0.0
     R0 = quat_to_R(q)
@@ -258,12 +259,12 @@ def main():
         return zs[0], fin[0], (zs[1:] - zs[0]).T / eps, (fin[1:] - fin[0]).T / eps
 
     def end_con(fin):  # >= 0 when met
-        sz, w, vz = fin[0], fin[1:1 + nw], fin[4]
+        sz, w, vz = fin[0], fin[W], fin[4]
         return np.array([sz - LEVEL, RATE ** 2 - w @ w, vz])
 
     def end_jac(fin, dfin):  # dfin (5, nv)
-        w = fin[1:1 + nw]
-        return np.vstack([dfin[0], -2.0 * (w @ dfin[1:1 + nw]), dfin[4]])
+        w = fin[W]
+        return np.vstack([dfin[0], -2.0 * (w @ dfin[W]), dfin[4]])
 
     def violation(fin):
         c = end_con(fin)
@@ -347,13 +348,13 @@ def main():
     # drive the end state to level and at rest by bounded least squares (a little weight on
     # the altitude keeps the loss sensible), then maximise the lowest altitude from there.
     def residual(fin, zs):
-        return np.concatenate([[4.0 * (1.0 - fin[0])], fin[1:1 + nw], [min(fin[4], 0.0)],
+        return np.concatenate([[4.0 * (1.0 - fin[0])], fin[W], [min(fin[4], 0.0)],
                                0.05 * np.minimum(zs, 0.0)])
 
     def residual_jac(u):
         zs, fin, dz, dfin = sim_jac(u.reshape(N, n))
         dvz = dfin[4] if fin[4] < 0.0 else np.zeros(nv)
-        return np.vstack([-4.0 * dfin[0], dfin[1:1 + nw], dvz,
+        return np.vstack([-4.0 * dfin[0], dfin[W], dvz,
                           0.05 * np.where((zs < 0.0)[:, None], dz, 0.0)])
 
     if violation(fin0) > TOL and a.phase1 > 0:
@@ -452,15 +453,15 @@ def main():
     print(f"altitude loss {loss:.3f} m (lowest over substeps {loss_sub:.3f} m), from {src}")
     which = "|(w_x, w_y)|" if a.yaw_free_end else "|omega|"
     print(f"  end: tilt {math.degrees(math.acos(max(-1.0, min(1.0, fin[0])))):.2f} deg "
-          f"(<= 10), {which} {np.linalg.norm(fin[1:1 + nw]):.3f} rad/s (<= {RATE}), vz "
+          f"(<= 10), {which} {np.linalg.norm(fin[W]):.3f} rad/s (<= {RATE}), vz "
           f"{fin[4]:.3f} m/s (>= 0); max violation {viol:.2e}")
     if a.yaw_free_end:
         # The largest yaw moment with the hover collective and no roll/pitch moment: what is
         # left to stop the spin once level, without giving up altitude.
-        lp = linprog(-A[3], A_eq=A[:3], b_eq=[m * G, 0.0, 0.0], bounds=[(fmin, fmax)] * n)
-        lp2 = linprog(A[3], A_eq=A[:3], b_eq=[m * G, 0.0, 0.0], bounds=[(fmin, fmax)] * n)
-        if lp.success and lp2.success:
-            mz = min(-lp.fun, -lp2.fun)
+        lps = [linprog(-sign * A[3], A_eq=A[:3], b_eq=[m * G, 0.0, 0.0],
+                       bounds=[(fmin, fmax)] * n) for sign in (1.0, -1.0)]
+        if all(lp.success for lp in lps):
+            mz = min(-lp.fun for lp in lps)
             print(f"  then the spin about b3 ({fin[3]:.2f} rad/s) is braked level at the hover "
                   f"collective: {J[2, 2] * abs(fin[3]) / mz:.2f} s at the whole {mz:.3f} N m "
                   f"there is, twice that at half of it")

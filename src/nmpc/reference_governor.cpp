@@ -16,6 +16,12 @@ namespace {
 /// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
+/// Every rotor has a range (a failed one has none): the half-turn's pattern and the spin
+/// target need them all.
+bool allRotorsWork(int n, const RotorVec& f_min, const RotorVec& f_max) {
+  return (f_max.head(n).array() > f_min.head(n).array()).all();
+}
+
 /// Empty if usable, else the bad field (prefixed half_turn.) and its value.
 std::string halfTurnError(const HalfTurnSchedule& h) {
   std::ostringstream e;
@@ -289,13 +295,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     have_sticky_ = false;
   }
   if (engaging) {
-    // Decided once, now that the axis is known. The pattern needs every rotor (a failed one
-    // has no range).
+    // Decided once, now that the axis is known.
     const HalfTurnSchedule& ht = settings_.half_turn;
     const double cos_axis = std::cos(ht.axis_band_rad);
-    const int n = vehicle_->rotorCount();
     half_turn_ = ht.enabled && settings_.altitude_saving_collective &&
-                 (f_max.head(n).array() > f_min.head(n).array()).all() &&
+                 allRotorsWork(vehicle_->rotorCount(), f_min, f_max) &&
                  theta_t > M_PI - ht.tilt_band_rad && theta_t < M_PI + ht.tilt_band_rad &&
                  omega_B.norm() <= ht.max_rate_rad_s &&
                  std::max(std::abs(a.x()), std::abs(a.y())) >= cos_axis;
@@ -439,10 +443,9 @@ bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, double th
                                    const Vec3& a, const RotorVec& f_min, const RotorVec& f_max,
                                    GovernedReference* out) {
   const SpinTarget& sp = settings_.spin;
-  const int n = vehicle_->rotorCount();
   const double spin = std::abs(omega_B.z());
   // Hysteresis, so noise at either threshold does not switch the references every step.
-  spinning_ = sp.enabled && (f_max.head(n).array() > f_min.head(n).array()).all() &&
+  spinning_ = sp.enabled && allRotorsWork(vehicle_->rotorCount(), f_min, f_max) &&
               (spinning_ ? spin > kSpinLeaveRate * sp.min_rate_rad_s &&
                                theta_t > sp.exit_angle_rad
                          : spin > sp.min_rate_rad_s && theta_t > sp.exit_angle_rad + kSpinBand);

@@ -230,8 +230,9 @@ struct GovernedReference {
   double theta_tilt = 0.0;  ///< planned tilt [rad]
   double psi = 0.0;         ///< planned heading change [rad]
   /// SpinTarget applies: every node's attitude reference is R_spin with the rate omega_spin (in
-  /// the frame of R_spin: the current spin about its b3), heading and yaw rate free. The path above is still planned: its moments set
-  /// the collective (what they need of it), which the target keeps, without the moments.
+  /// the frame of R_spin: the current spin about its b3), heading and yaw rate free. The path
+  /// above is still planned: its moments set the collective (what they need of it), which the
+  /// target keeps, without the moments.
   bool spin_target = false;
   Mat3 R_spin = Mat3::Identity();
   Vec3 omega_spin = Vec3::Zero();
