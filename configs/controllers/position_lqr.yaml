@@ -21,7 +21,7 @@
 #   integral_band_m            m                 > 0 (.inf: always) 0.5
 #   max_dt_s                   s                 > 0                0.05
 #   max_position_error_m       m                 > 0 (.inf: none)   1.0
-#   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  8
+#   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  12
 #   max_braking_tilt_deg       deg               (0, 90)            30
 #   return_speed_m_s           m/s               >= 0               4.0
 #   return_gain_per_s          1/s               > 0                3.0
@@ -73,14 +73,17 @@ max_dt_s: 0.05
 # Far from the reference (a flip recovery, a knock, a far waypoint) the loop flies back instead
 # of leaping: the position error it sees is clipped to 1 m, so it returns at K_pos/K_vel x 1 m =
 # 1.6 m/s (xy) and 1.7 m/s (z) rather than building a speed it cannot brake (a climb can only be
-# braked at 0.75 g), and the horizontal feedback may tilt the thrust by at most 8 deg (on top of
+# braked at 0.75 g), and the horizontal feedback may tilt the thrust by at most 12 deg (on top of
 # the reference's own acceleration, which is fed forward unbounded): after a flip the vehicle
-# flies back level, inside the 10 deg that counts as recovered.
+# flies back level; the shaped way back (below) accelerates at 3/4 of this bound, 9 deg of tilt,
+# inside the 10 deg that counts as recovered. At 8 deg, 6 of the 103-case sweep's cases thrown
+# 13-16 m were still flying home when the 10 s window closed (89 -> 95 of 103; flip recovery
+# 1.11 -> 1.13 s, with noise and 5 ms delay 1.44 -> 1.48 s).
 max_position_error_m: 1.0
-max_feedback_tilt_deg: 8.0
+max_feedback_tilt_deg: 12.0
 # ... except while braking a speed above that return speed: the bound then rises towards 30 deg
 # (fully at twice the return speed). A spinning sweep case can throw the vehicle at 10 m/s; at
-# 8 deg it slid 20-30 m before it could turn back, at 30 deg 6-17 m.
+# 8 deg of feedback tilt it slid 20-30 m before it could turn back, at 30 deg 6-17 m.
 max_braking_tilt_deg: 30.0
 # Beyond the clip radius the flight back cruises: it tracks a speed toward the reference that
 # rises from the 1.6 m/s return speed by what half the feedback tilt's acceleration can brake

@@ -162,8 +162,8 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
     r.cruise_speed_m_s = s_.return_speed_m_s;
     const double tilt = std::min(s_.max_feedback_tilt_rad, s_.max_tilt_rad);
     // Three quarters of the feedback tilt's acceleration: the feedback on top then keeps the
-    // tilt under 10 deg (measured, 103-case sweep: 77 home; at the full 8 deg, 74, more of
-    // them still too fast at the end of the window).
+    // tilt under 10 deg (measured with an 8 deg feedback tilt, 103-case sweep: 77 home; at the
+    // full 8 deg, 74, more of them still too fast at the end of the window).
     r.accel_m_s2 = 0.75 * kGravity * std::tan(tilt);
     r.braking_accel_m_s2 =
         kGravity * std::tan(std::max(tilt, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));

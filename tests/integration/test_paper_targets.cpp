@@ -131,15 +131,17 @@ OneCase flySweepCase(Controller& c, int i) {
   return {k, runSweepCase(k, s, o, firefly(), c)};
 }
 
-// Thrown 12-13 m off by a spinning start (cases 45 and 77), the vehicle is home within the 10 s
-// window: the position loop's cruise back (return_speed_m_s). (Cases 25 and 84 were the far
-// ones here, 11-12 m, before the governor's spin target; now 8.0 and 6.7 m.)
+// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 77 and 88), the vehicle is home
+// within the 10 s window: the position loop's shaped way back (return_speed_m_s, 3/4 of
+// max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases 21, 62 and 88 were still
+// flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off). (Cases 25 and 84 were
+// the far ones here, 11-12 m, before the governor's spin target; now 8.0 and 6.7 m.)
 TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
   auto c = makeController("nmpc", firefly());
-  for (const int i : {45, 77}) {
+  for (const int i : {21, 45, 62, 77, 88}) {
     const SweepCaseResult r = flySweepCase(*c, i).result;
     EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
-    EXPECT_GT(r.metrics.max_position_error_m, 10.0) << "case " << i << " is no longer a far one";
+    EXPECT_GT(r.metrics.max_position_error_m, 12.0) << "case " << i << " is no longer a far one";
   }
 }
 
@@ -157,11 +159,11 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
   }
 }
 
-// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 89 of 103
-// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); 8 crash, 7 of
-// them where tools/recovery_floor.py finds no schedule losing less than 5.2 m (evidence, not
-// proof: case 49's 5.3 m is beaten by the NMPC's 4.3 m), and 6 are still flying back from
-// 13-16 m when the 10 s window closes (docs/experiments.md), so 1.0 is out of reach (issue 4).
+// Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103
+// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); the 8 others
+// crash, 7 of them where tools/recovery_floor.py finds no schedule losing less than 5.2 m
+// (evidence, not proof: case 49's 5.3 m is beaten by the NMPC's 4.4 m; docs/experiments.md), so
+// 1.0 is out of reach (issue 4).
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;

@@ -57,10 +57,13 @@ struct PositionLqrSettings {
   /// share (clamped by max_integral_accel) and the reference's own acceleration come on top,
   /// unbounded by it. It keeps a recovery level: a vehicle knocked far off flies back at a
   /// few degrees of tilt instead of at the tilt limit. pi/2 or more: only max_tilt limits it.
-  double max_feedback_tilt_rad = 8.0 * M_PI / 180.0;
+  /// 12 deg: the shaped way back accelerates at 3/4 of it (1.56 m/s^2, 9 deg of tilt, so a
+  /// recovery stays under the 10 deg that counts as level); at 8 deg sweep cases thrown 13-16 m
+  /// were still flying home when the 10 s window closed (103-case sweep: 89 -> 95 home).
+  double max_feedback_tilt_rad = 12.0 * M_PI / 180.0;
   /// ... raised towards this [rad] while the horizontal speed error exceeds the return speed
   /// v_back = K_pos / K_vel x max_position_error_m (fully at 2 v_back): a vehicle thrown at
-  /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at 8 deg, while the return
+  /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at the feedback tilt, while the return
   /// flight itself stays level. In (0, pi/2), used up to max_tilt_rad; at or below
   /// max_feedback_tilt_rad: off.
   double max_braking_tilt_rad = 30.0 * M_PI / 180.0;

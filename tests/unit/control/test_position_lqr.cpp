@@ -479,8 +479,8 @@ namespace so3nmpc {
 namespace {
 
 // Braking a horizontal speed above the return speed may tilt up to max_braking_tilt (fully at
-// twice the return speed); at the return speed the 8 deg bound holds; with the braking tilt equal
-// to the feedback tilt, 8 deg at any speed.
+// twice the return speed); at the return speed the feedback tilt bound holds; with the braking
+// tilt equal to the feedback tilt, the feedback tilt at any speed.
 TEST(PositionLqr, FastVehiclesBrakeWithTheBrakingTilt) {
   const PositionLqrSettings s;
   const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
@@ -599,8 +599,9 @@ namespace {
 // The shaped way back, closed loop on a point mass (the attitude taken as commanded, so the
 // thrust direction's turn rate is the commanded one): thrown 1.2 m off at 1.5 m/s outward (below
 // the speed that brakes harder) or left 3 m off at rest, it comes home (within 0.1 m, slower than
-// 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted at most 9 deg, where the
-// unshaped cruise law turns it at more than 1.2 rad/s (measured 1.26-1.50; shaped 0.32-0.44).
+// 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted under the 10 deg that
+// counts as recovered, where the unshaped cruise law turns it at more than 1.0 rad/s (measured
+// 1.19-1.51; shaped 0.32-0.44 rad/s, at most 9.2-9.4 deg with the 12 deg feedback tilt).
 TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
   struct Result {
     double home_s = std::numeric_limits<double>::infinity();
@@ -655,8 +656,8 @@ TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
     EXPECT_FALSE(b.returned);
     EXPECT_LT(a.home_s, 12.0);
     EXPECT_LT(a.max_rate, 0.6);
-    EXPECT_LT(a.max_tilt, 9.0 * M_PI / 180);
-    EXPECT_GT(b.max_rate, 1.2);
+    EXPECT_LT(a.max_tilt, 10.0 * M_PI / 180);
+    EXPECT_GT(b.max_rate, 1.0);
   }
   PositionLqrSettings bad;
   bad.return_jerk_m_s3 = -1.0;
