@@ -263,6 +263,7 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   info_.rti = solver_.feedback(x, &u_);
   // The references this feedback solved with were set (governed or not) by the last call.
   const bool flew_governed = info_.governor_engaged;
+  const bool flew_spin_target = info_.spin_target;
   info_.feedback_time_s = info_.rti.feedback_time_s;
 
   const auto t1 = std::chrono::steady_clock::now();
@@ -281,6 +282,7 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   cmd.objective = info_.rti.objective;
   cmd.max_slack = info_.rti.max_slack;
   cmd.governed = flew_governed;
+  cmd.spin_target = flew_spin_target;
   cmd.target = tgt;
   return cmd;
 }

@@ -125,6 +125,7 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     row.objective = cmd.objective;
     row.max_slack = cmd.max_slack;
     row.governed = cmd.governed;
+    row.spin_target = cmd.spin_target;
 
     if (crashedState(s) && (options.stop_on_crash || !s.p_W.allFinite())) {
       result.stopped_early = k < updates;

@@ -45,6 +45,9 @@ struct RotorCommand {
   /// The attitude loop flew an intermediate reference this step (the NMPC's reference
   /// governor, far from R_d), not the target itself.
   bool governed = false;
+  /// ... and that reference was the governor's spin target (a fast spin about b3: one attitude
+  /// target with heading and yaw rate free) rather than its path.
+  bool spin_target = false;
   AttitudeTarget target;                     ///< what the attitude loop was asked for
 };
 

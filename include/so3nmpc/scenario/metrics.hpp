@@ -39,6 +39,7 @@ struct LogRow {
   double objective = 0.0;
   double max_slack = 0.0;
   bool governed = false;
+  bool spin_target = false;
 };
 
 struct RunLog {

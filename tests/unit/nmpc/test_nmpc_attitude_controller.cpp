@@ -230,8 +230,15 @@ TEST(NmpcAttitudeController, ControlPeriodSetsTheShift) {
 TEST(NmpcAttitudeController, SpinTargetNodesAskForTheTargetWithoutMoments) {
   NmpcAttitudeController c(firefly());
   const Vec12 x = packAttitude(so3::exp(Vec3(1.9, 0.2, 0.0)), Vec3(1.0, 0.0, 9.0));
-  c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  const RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   ASSERT_TRUE(c.lastStep().spin_target);
+  // The command says what it flew (the log's spin_target column).
+  EXPECT_TRUE(cmd.governed && cmd.spin_target);
+  NmpcAttitudeController slow(firefly());
+  const RotorCommand tilt_only =
+      slow.update(estimate(attitudeOf(x), Vec3(1.0, 0.0, 0.5)), target());
+  EXPECT_TRUE(tilt_only.governed);
+  EXPECT_FALSE(tilt_only.spin_target);
   const ocp::NodeParams& p0 = c.solver().nodeParams(0);
   for (int k = 0; k <= c.ocp().N(); ++k) {
     const ocp::NodeParams& p = c.solver().nodeParams(k);
