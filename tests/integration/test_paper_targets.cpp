@@ -161,9 +161,9 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
 
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103
 // cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); the 8 others
-// crash, 7 of them where tools/recovery_floor.py finds no schedule losing less than 5.2 m
+// crash, 6 of them where tools/recovery_floor.py finds no schedule losing less than 5.7 m
 // (evidence, not proof: case 49's 5.3 m is beaten by the NMPC's 4.4 m; docs/experiments.md), so
-// 1.0 is out of reach (issue 4).
+// 1.0 is out of reach (issue 4); on cases 29 and 82 it finds 4.7-4.8 m, which the NMPC misses.
 TEST(PaperTargetsNmpc, DISABLED_AttitudeSweepAllCasesRecover) {
   auto c = makeController("nmpc", firefly());
   AttitudeSweepSettings s;
