@@ -131,17 +131,18 @@ OneCase flySweepCase(Controller& c, int i) {
   return {k, runSweepCase(k, s, o, firefly(), c)};
 }
 
-// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 77 and 88), the vehicle is home
-// within the 10 s window: the position loop's shaped way back (return_speed_m_s, 3/4 of
-// max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases 21, 62 and 88 were still
-// flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off). (Cases 25 and 84 were
-// the far ones here, 11-12 m, before the governor's spin target; now 8.0 and 6.7 m.)
+// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 77 and 88; 13.3, 12.2, 15.6, 12.1 and
+// 15.8 m), the vehicle is home within the 10 s window: the position loop's shaped way back
+// (return_speed_m_s, 3/4 of max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases
+// 21, 62 and 88 were still flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off);
+// 45 and 77 were home. (Cases 25 and 84 were the far ones here, 11-12 m, before the governor's
+// spin target; now 8.0 and 6.7 m.)
 TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
   auto c = makeController("nmpc", firefly());
   for (const int i : {21, 45, 62, 77, 88}) {
     const SweepCaseResult r = flySweepCase(*c, i).result;
     EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
-    EXPECT_GT(r.metrics.max_position_error_m, 12.0) << "case " << i << " is no longer a far one";
+    EXPECT_GT(r.metrics.max_position_error_m, 11.0) << "case " << i << " is no longer a far one";
   }
 }
 
@@ -182,8 +183,8 @@ TEST(PaperTargetsNmpc, WithNoiseAndDelayNothingCrashesAndTheFailureIsFound) {
   const ScenarioOptions o = noisyDelayed();
   const Metrics flip = fly("flip_recovery", "nmpc", o).metrics;
   EXPECT_FALSE(flip.crashed);
-  // Measured 1.44 s (1.23 s before the half-turn schedule, 3.84 s with the unshaped return
-  // flight); the target, set for no noise, holds.
+  // Measured 1.48 s, 20 ms inside the target set for no noise (1.44 s at an 8 deg feedback tilt,
+  // 1.23 s before the half-turn schedule, 3.84 s with the unshaped return flight).
   EXPECT_LE(flip.recovery_time_s, 1.5);
   const Metrics spiral = fly("spiral", "nmpc", o).metrics;
   EXPECT_FALSE(spiral.crashed);

@@ -62,7 +62,7 @@ max_integral_accel_m_s2: 1
 integral_band_m: .inf
 max_dt_s: 0.1
 max_position_error_m: 2
-max_feedback_tilt_deg: 12
+max_feedback_tilt_deg: 10
 return_speed_m_s: 2.5
 return_gain_per_s: 1.5
 return_jerk_m_s3: 2.5
@@ -82,7 +82,7 @@ rotor_drag_feedforward: false
   EXPECT_EQ(s.integral_band_m, std::numeric_limits<double>::infinity());
   EXPECT_EQ(s.max_dt_s, 0.1);
   EXPECT_EQ(s.max_position_error_m, 2.0);
-  EXPECT_NEAR(s.max_feedback_tilt_rad, 12 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(s.max_feedback_tilt_rad, 10 * M_PI / 180, 1e-12);
   EXPECT_EQ(s.return_speed_m_s, 2.5);
   EXPECT_EQ(s.return_gain_per_s, 1.5);
   EXPECT_EQ(s.return_jerk_m_s3, 2.5);

@@ -599,9 +599,10 @@ namespace {
 // The shaped way back, closed loop on a point mass (the attitude taken as commanded, so the
 // thrust direction's turn rate is the commanded one): thrown 1.2 m off at 1.5 m/s outward (below
 // the speed that brakes harder) or left 3 m off at rest, it comes home (within 0.1 m, slower than
-// 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted under the 10 deg that
-// counts as recovered, where the unshaped cruise law turns it at more than 1.0 rad/s (measured
-// 1.19-1.51; shaped 0.32-0.44 rad/s, at most 9.2-9.4 deg with the 12 deg feedback tilt).
+// 0.1 m/s) without turning the thrust faster than 0.6 rad/s and tilted at most 9.6 deg (under the
+// 10 deg that counts as recovered, with room for the attitude loop's lag), where the unshaped
+// cruise law turns it at more than 1.1 rad/s (measured 1.19-1.51; shaped 0.32-0.44 rad/s, at
+// most 9.2-9.4 deg with the 12 deg feedback tilt).
 TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
   struct Result {
     double home_s = std::numeric_limits<double>::infinity();
@@ -656,8 +657,8 @@ TEST(PositionLqr, TheShapedWayBackTurnsTheThrustSlowly) {
     EXPECT_FALSE(b.returned);
     EXPECT_LT(a.home_s, 12.0);
     EXPECT_LT(a.max_rate, 0.6);
-    EXPECT_LT(a.max_tilt, 10.0 * M_PI / 180);
-    EXPECT_GT(b.max_rate, 1.0);
+    EXPECT_LT(a.max_tilt, 9.6 * M_PI / 180);
+    EXPECT_GT(b.max_rate, 1.1);
   }
   PositionLqrSettings bad;
   bad.return_jerk_m_s3 = -1.0;

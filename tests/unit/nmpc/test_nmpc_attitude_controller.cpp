@@ -239,6 +239,19 @@ TEST(NmpcAttitudeController, SpinTargetNodesAskForTheTargetWithoutMoments) {
       slow.update(estimate(attitudeOf(x), Vec3(1.0, 0.0, 0.5)), target());
   EXPECT_TRUE(tilt_only.governed);
   EXPECT_FALSE(tilt_only.spin_target);
+  // ... the references its feedback solved with, not the ones prepared after it: from hover,
+  // without re-planning, the jump into the spin is flown with the hover's references while the
+  // next step's are already the spin target's.
+  for (const bool replan : {true, false}) {
+    NmpcControllerSettings s;
+    if (!replan) s.replan_angle_rad = 0.0;
+    NmpcAttitudeController h(firefly(), s);
+    for (int i = 0; i < 5; ++i) h.update(estimate(Mat3::Identity()), target());
+    const RotorCommand jump = h.update(estimate(attitudeOf(x), rateOf(x)), target());
+    EXPECT_TRUE(h.lastStep().spin_target) << "replan " << replan;
+    EXPECT_EQ(jump.spin_target, replan);
+    EXPECT_EQ(jump.governed, replan);
+  }
   const ocp::NodeParams& p0 = c.solver().nodeParams(0);
   for (int k = 0; k <= c.ocp().N(); ++k) {
     const ocp::NodeParams& p = c.solver().nodeParams(k);
