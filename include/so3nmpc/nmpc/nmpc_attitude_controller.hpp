@@ -56,6 +56,8 @@ struct NmpcStepInfo {
   RtiResult rti;  ///< feedback result (status, QP iterations, slack, clipping)
   double feedback_time_s = 0.0;
   double prepare_time_s = 0.0;  ///< the preparation done after the feedback, for the next step
+  /// The references prepared after the feedback, for the next step, come from the governor
+  /// (RotorCommand::governed and spin_target say what the returned command itself flew).
   bool governor_engaged = false;
   /// ... with the spin target (GovernorSettings::spin) instead of its path.
   bool spin_target = false;
