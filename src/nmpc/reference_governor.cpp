@@ -127,6 +127,11 @@ std::string validate(const GovernorSettings& s) {
     e << "saving_boost_band_rad must be in [0, pi], got " << s.saving_boost_band_rad;
   } else if (!(std::isfinite(s.cone_margin) && s.cone_margin >= 0.0)) {
     e << "cone_margin must be >= 0, got " << s.cone_margin;
+  } else if (!(std::isfinite(s.overshoot_cross_braking_fraction) &&
+               s.overshoot_cross_braking_fraction >= 0.0 &&
+               s.overshoot_cross_braking_fraction <= 2.0)) {
+    e << "overshoot_cross_braking_fraction must be in [0, 2], got "
+      << s.overshoot_cross_braking_fraction;
   }
   if (e.tellp() != 0) return e.str();
   const std::string half_turn = halfTurnError(s.half_turn);
@@ -422,11 +427,26 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   out->nodes = N_ + 1;
   out->theta_tilt = theta_t;
   out->psi = psi;
+  // Too fast toward b3_d to stop there: keep the rate across the tilt axis (see
+  // GovernorSettings::overshoot_cross_braking_fraction), braked linearly, and turn the path by it.
+  const double top_tilt = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
+  const double v_toward = omega_B.dot(a);
+  Vec3 cross = omega_B - v_toward * a;
+  cross.z() = 0.0;
+  const double cross_rate = cross.norm();
+  const bool overshoot = settings_.overshoot_cross_braking_fraction > 0.0 && v_toward > 0.0 &&
+                         v_toward * v_toward > 2.0 * 0.8 * top_tilt * theta_t &&
+                         cross_rate > 1e-9;
+  const double cross_braking = settings_.overshoot_cross_braking_fraction * top_tilt;
+  Vec3 cross_angle = Vec3::Zero();
   for (int k = 0; k <= N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const Mat3 B = so3::exp(sigma * s_y_[kk] * e3);
-    out->R_ref[kk] = R * so3::exp(s_t_[kk] * a) * B;
-    out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a) + sigma * v_y_[kk] * e3;
+    const double keep =
+        overshoot ? std::max(0.0, cross_rate - cross_braking * k * dt_) / cross_rate : 0.0;
+    out->R_ref[kk] = R * so3::exp(s_t_[kk] * a + cross_angle) * B;
+    out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a + keep * cross) + sigma * v_y_[kk] * e3;
+    cross_angle += dt_ * keep * cross;
     out->thrust[kk] = governedThrust(out->R_ref[kk], v_t_[kk]);
     out->tilt_left[kk] = std::abs(theta_t - s_t_[kk]);
   }

@@ -64,6 +64,7 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.sticky_band_rad, h.sticky_band_rad));
   EXPECT_TRUE(near(g.turning_thrust_fraction, h.turning_thrust_fraction));
   EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
+  EXPECT_TRUE(near(g.overshoot_cross_braking_fraction, h.overshoot_cross_braking_fraction));
   EXPECT_TRUE(near(g.release_rate_rad_s, h.release_rate_rad_s));
   EXPECT_TRUE(near(g.braking_lead_s, h.braking_lead_s));
   EXPECT_TRUE(near(g.inverted_thrust_fraction, h.inverted_thrust_fraction));
@@ -132,6 +133,7 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
            braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false,
            coast_start_angle_deg: 12, coast_end_angle_deg: 40, coast_rate_rad_s: 5,
            coast_thrust_fraction: 0.8, input_weight_factor: 4,
+           overshoot_cross_braking_fraction: 0.25,
            half_turn: {enabled: false, tilt_band_deg: 20, max_rate_rad_s: 1, axis_band_deg: 5,
                        acceleration_fraction: 0.7,
                        deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
@@ -157,6 +159,7 @@ replan_angle_deg: 45
   EXPECT_EQ(s.governor.release_rate_rad_s, 2.0);
   EXPECT_EQ(s.governor.braking_lead_s, 0.01);
   EXPECT_EQ(s.governor.inverted_thrust_fraction, 0.5);
+  EXPECT_EQ(s.governor.overshoot_cross_braking_fraction, 0.25);
   EXPECT_FALSE(s.governor.yaw_free_while_tilting);
   EXPECT_NEAR(s.governor.coast_start_angle_rad, 12 * M_PI / 180, 1e-12);
   EXPECT_NEAR(s.governor.coast_end_angle_rad, 40 * M_PI / 180, 1e-12);

@@ -157,6 +157,14 @@ struct GovernorSettings {
   double inverted_thrust_fraction = 1.0;
   /// The relaxed terminal cone stays this far (in b3^T e3) below the planned terminal attitude.
   double cone_margin = 0.1;
+  /// When the rate toward b3_d is more than the profile can brake before it (v^2 > 2 0.8 a_top
+  /// theta, a_top = maxTiltAcceleration), the path keeps the rate across its tilt axis instead
+  /// of zeroing it, braked at this share of a_top, with the path's attitude turned by it: b3 then
+  /// passes beside b3_d instead of through it at full speed and out the other side. Measured
+  /// (seed 3, case 92: 114 deg, 17 rad/s; the floor optimum loses 0.04 m): 5.29 m lost from 30 m
+  /// at 0 (off), 0.22 m at 0.5; 100-case sweeps, seeds 1 / 2 / 3: 95 / 91 / 92 of 103 (91 on
+  /// seed 3 off); without the overshoot condition 79 and 78 (seeds 1, 3). 0: off.
+  double overshoot_cross_braking_fraction = 0.5;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
   /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.
   /// true (altitude-saving): while a node's thrust points away from b3_d it asks for the least

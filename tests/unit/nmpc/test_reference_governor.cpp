@@ -405,6 +405,51 @@ namespace {
 
 // Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
 // goal with a smaller rate (and has started braking earlier).
+// Turning toward b3_d faster than the profile can brake before it, the path keeps the rate across
+// its tilt axis (braked at overshoot_cross_braking_fraction of the largest tilt moment) instead
+// of asking to zero it at once; slower, or with the option off, the cross rate is dropped.
+TEST(ReferenceGovernor, AnOvershootKeepsTheRateAcrossTheTiltAxis) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const Mat3 R = so3::exp(Vec3(1.9, 0.0, 0.0));  // 109 deg
+  const auto planned = [&](const Vec3& w, const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    EXPECT_TRUE(g.plan(R, w, t, lo, hi, &out));
+    return out;
+  };
+  const Vec3 a = firstAxis(planned(Vec3::Zero()));  // the tilt axis, toward b3_d
+  const Vec3 c = Vec3::UnitZ().cross(a).normalized();
+  ASSERT_NEAR(a.z(), 0.0, 1e-9);
+  const auto crossAt = [&](const GovernedReference& g, int k) {
+    const Vec3& w = g.omega_ref[static_cast<std::size_t>(k)];
+    return w.dot(c);
+  };
+  const GovernorSettings s;
+  const double top = maxTiltAcceleration(firefly(), lo, hi, a);
+  ASSERT_GT(16.0 * 16.0, 2.0 * 0.8 * top * 1.9);  // 16 rad/s toward b3_d cannot stop there
+  const GovernedReference fast = planned(16.0 * a + 6.0 * c);
+  EXPECT_NEAR(crossAt(fast, 0), 6.0, 1e-6);
+  const double at_N = std::max(0.0, 6.0 - s.overshoot_cross_braking_fraction * top * kN * kDt);
+  EXPECT_NEAR(crossAt(fast, kN), at_N, 1e-6);
+  EXPECT_TRUE(fast.R_ref[0].isApprox(R, 1e-12));
+  // The path's attitude turns with the kept rate: b3 moves across the straight tilt's plane.
+  const GovernedReference straight = planned(16.0 * a + 6.0 * c, [] {
+    GovernorSettings off;
+    off.overshoot_cross_braking_fraction = 0.0;
+    return off;
+  }());
+  EXPECT_NEAR(crossAt(straight, 0), 0.0, 1e-9);
+  EXPECT_GT((fast.R_ref[kN].col(2) - straight.R_ref[kN].col(2)).norm(), 0.05);
+  // Slow toward b3_d: the profile brakes in time, the cross rate is dropped as before.
+  EXPECT_NEAR(crossAt(planned(2.0 * a + 6.0 * c), 0), 0.0, 1e-9);
+  // Turning away from b3_d: no overshoot either.
+  EXPECT_NEAR(crossAt(planned(-16.0 * a + 6.0 * c), 0), 0.0, 1e-9);
+  GovernorSettings bad;
+  bad.overshoot_cross_braking_fraction = -0.1;
+  EXPECT_NE(validate(bad).find("overshoot_cross_braking_fraction"), std::string::npos);
+}
+
 TEST(ReferenceGovernor, BrakingLeadStartsTheBrakingEarlier) {
   GovernorSettings no_lead;
   no_lead.braking_lead_s = 0.0;
