@@ -383,8 +383,9 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
       availableAngularAcceleration(*vehicle_, f_min, f_max, yaw_thrust, sigma * e3);
   const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
   const double cap_y = settings_.rate_fraction * omega_max_.z();
+  // The largest tilt moment's acceleration: the saving profile's scale and the overshoot test.
+  const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   if (saving) {
-    const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
     // Stopping a reversal with everything is for a tilt still to be done; on the last few
     // degrees (the heading phase) it makes roll and pitch chatter, which the slow yaw feels.
     const double reverse =
@@ -429,15 +430,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   out->psi = psi;
   // Too fast toward b3_d to stop there: keep the rate across the tilt axis (see
   // GovernorSettings::overshoot_cross_braking_fraction), braked linearly, and turn the path by it.
-  const double top_tilt = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   const double v_toward = omega_B.dot(a);
   Vec3 cross = omega_B - v_toward * a;
   cross.z() = 0.0;
   const double cross_rate = cross.norm();
   const bool overshoot = settings_.overshoot_cross_braking_fraction > 0.0 && v_toward > 0.0 &&
-                         v_toward * v_toward > 2.0 * 0.8 * top_tilt * theta_t &&
+                         v_toward * v_toward > 2.0 * kOvershootBrakingShare * top * theta_t &&
                          cross_rate > 1e-9;
-  const double cross_braking = settings_.overshoot_cross_braking_fraction * top_tilt;
+  const double cross_braking = settings_.overshoot_cross_braking_fraction * top;
   Vec3 cross_angle = Vec3::Zero();
   for (int k = 0; k <= N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);

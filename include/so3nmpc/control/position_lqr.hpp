@@ -63,8 +63,8 @@ struct PositionLqrSettings {
   double max_feedback_tilt_rad = 12.0 * M_PI / 180.0;
   /// ... raised towards this [rad] while the horizontal speed error exceeds the return speed
   /// v_back = K_pos / K_vel x max_position_error_m (fully at 2 v_back): a vehicle thrown at
-  /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at the feedback tilt, while the return
-  /// flight itself stays level. In (0, pi/2), used up to max_tilt_rad; at or below
+  /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at the feedback tilt, while
+  /// the return flight itself stays level. In (0, pi/2), used up to max_tilt_rad; at or below
   /// max_feedback_tilt_rad: off.
   double max_braking_tilt_rad = 30.0 * M_PI / 180.0;
   /// Horizontal cruise speed of the flight back from beyond max_position_error_m [m/s]. Far out,

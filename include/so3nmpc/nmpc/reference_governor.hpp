@@ -312,6 +312,9 @@ class ReferenceGovernor {
                   const RotorVec& f_min, const RotorVec& f_max, GovernedReference* out);
   static constexpr double kSpinBand = 5.0 * M_PI / 180.0;
   static constexpr double kSpinLeaveRate = 0.8;
+  /// The share of maxTiltAcceleration an overshoot is judged against (see
+  /// GovernorSettings::overshoot_cross_braking_fraction).
+  static constexpr double kOvershootBrakingShare = 0.8;
 
   const Vehicle* vehicle_;
   GovernorSettings settings_;
