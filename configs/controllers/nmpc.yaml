@@ -63,6 +63,7 @@
 #     saving_boost_band_deg          deg           [0, 180]               10
 #     cone_margin                    -             >= 0                   0.1
 #     overshoot_cross_braking_fraction -           [0, 2] (0 = off)       0.5
+#     long_way                       bool                                 true
 #     coast_start_angle_deg          deg           [0, 90) (0 = off)      10
 #     coast_end_angle_deg            deg           [start, 90)            30
 #     coast_rate_rad_s               rad/s         > 0                    4
@@ -176,6 +177,9 @@ governor:
   # across its tilt axis, braked at this share of the largest tilt moment, so b3 passes beside
   # up instead of through it and out the other side (seed 3 case 92: 5.29 -> 0.22 m lost).
   overshoot_cross_braking_fraction: 0.5
+  # Turning away from up so fast that stopping would take b3 below the horizon, go on round
+  # through upside down when that is back sooner (1003-case sweep: docs/experiments.md).
+  long_way: true
   # Coasting through level at full collective near the end of a flip (start angle 0: off).
   # Measured on flip_recovery: at 10 / 30 deg 1.89 m lost instead of 1.94 m, level 1.08 s after
   # the flip, at most 2.2 m off (1.2 m sideways) instead of 3.4 m (the overshoot past level

@@ -113,7 +113,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                "tilt_deceleration_fraction", "yaw_acceleration_fraction",
                "yaw_deceleration_fraction", "heading_after_tilt_deg", "rate_fraction",
                "sticky_band_deg", "turning_thrust_fraction", "inverted_thrust_fraction",
-               "cone_margin", "overshoot_cross_braking_fraction", "yaw_free_while_tilting",
+               "cone_margin", "overshoot_cross_braking_fraction", "long_way", "yaw_free_while_tilting",
                "altitude_saving_collective",
                 "saving_acceleration_fraction", "saving_deceleration_fraction",
                 "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
@@ -163,6 +163,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
   ifPresent(n, path, "cone_margin", [&](auto& v, auto& f) { s->cone_margin = rd.number(v, f); });
   ifPresent(n, path, "overshoot_cross_braking_fraction",
             [&](auto& v, auto& f) { s->overshoot_cross_braking_fraction = rd.number(v, f); });
+  ifPresent(n, path, "long_way", [&](auto& v, auto& f) { s->long_way = rd.boolean(v, f); });
   ifPresent(n, path, "coast_start_angle_deg",
             [&](auto& v, auto& f) { s->coast_start_angle_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "coast_end_angle_deg",

@@ -201,6 +201,8 @@ ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSetti
 void ReferenceGovernor::reset() {
   engaged_ = false;
   have_sticky_ = false;
+  long_way_ = false;
+  overshoot_ = false;
   coasting_ = false;
   coast_used_ = false;
   half_turn_ = false;
@@ -268,7 +270,20 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double hn = h.norm();
   double theta_t = std::atan2(hn, z_d.z());
   Vec3 a = hn > 1e-9 ? Vec3(h / hn) : roll;
-  if (theta_t > M_PI - settings_.sticky_band_rad) {
+  if (long_way_ && std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) {
+    // Spun up about b3 on the way round (the gyroscopic coupling): the spin target takes over,
+    // and it goes the short way.
+    long_way_ = false;
+    have_sticky_ = false;
+  }
+  if (!long_way_ && !(theta_t > M_PI - settings_.sticky_band_rad) &&
+      longWayIsBetter(omega_B, a, theta_t, f_min, f_max)) {
+    // The sticky axis below takes it from here: about -a, the angle to b3_d is 2 pi - theta_t.
+    long_way_ = true;
+    sticky_axis_W_ = R * (-a);
+    have_sticky_ = true;
+  }
+  if (theta_t > M_PI - settings_.sticky_band_rad || long_way_) {
     bool chosen = false;
     if (have_sticky_) {
       Vec3 as = R.transpose() * sticky_axis_W_;
@@ -294,6 +309,8 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     double phi = std::atan2(z_d.dot(a.cross(e3)), z_d.z());
     if (phi < 0.0) phi += 2.0 * M_PI;
     theta_t = phi;
+    // Past upside down the long way is the short way again.
+    if (long_way_ && phi < M_PI - settings_.sticky_band_rad) long_way_ = false;
     sticky_axis_W_ = R * a;
     have_sticky_ = true;
   } else {
@@ -434,19 +451,37 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   Vec3 cross = omega_B - v_toward * a;
   cross.z() = 0.0;
   const double cross_rate = cross.norm();
-  const bool overshoot = settings_.overshoot_cross_braking_fraction > 0.0 && v_toward > 0.0 &&
-                         v_toward * v_toward > 2.0 * kOvershootBrakingShare * top * theta_t &&
-                         cross_rate > 1e-9;
+  // Latched for the approach (until the turn toward b3_d is over), so a rate near the threshold
+  // does not keep and drop the cross rate on alternate steps; it starts only beyond the release
+  // angle, where the tilt axis a is well defined.
+  const bool approaching = settings_.overshoot_cross_braking_fraction > 0.0 && v_toward > 0.0 &&
+                           cross_rate > 1e-9;
+  overshoot_ = approaching &&
+               (overshoot_ || (theta_t > settings_.release_angle_rad &&
+                               v_toward * v_toward > 2.0 * kOvershootBrakingShare * top * theta_t));
+  const bool overshoot = overshoot_;
   const double cross_braking = settings_.overshoot_cross_braking_fraction * top;
-  Vec3 cross_angle = Vec3::Zero();
+  const Vec3 cross_dir = cross_rate > 1e-9 ? Vec3(cross / cross_rate) : Vec3::Zero();
   for (int k = 0; k <= N_; ++k) {
     const std::size_t kk = static_cast<std::size_t>(k);
     const Mat3 B = so3::exp(sigma * s_y_[kk] * e3);
-    const double keep =
-        overshoot ? std::max(0.0, cross_rate - cross_braking * k * dt_) / cross_rate : 0.0;
-    out->R_ref[kk] = R * so3::exp(s_t_[kk] * a + cross_angle) * B;
-    out->omega_ref[kk] = B.transpose() * (v_t_[kk] * a + keep * cross) + sigma * v_y_[kk] * e3;
-    cross_angle += dt_ * keep * cross;
+    // The cross rate falls linearly to zero (at t_stop) and stays there; its angle is the
+    // exact integral, so the attitude and the rate below describe the same path.
+    const double t = k * dt_;
+    double c_rate = 0.0, c_angle = 0.0;
+    if (overshoot) {
+      const double t_stop = cross_braking > 0.0 ? cross_rate / cross_braking : t;
+      const double ts = std::min(t, t_stop);
+      c_rate = std::max(0.0, cross_rate - cross_braking * t);
+      c_angle = cross_rate * ts - 0.5 * cross_braking * ts * ts;
+    }
+    const Vec3 phi = s_t_[kk] * a + c_angle * cross_dir;
+    const Vec3 phi_dot = v_t_[kk] * a + c_rate * cross_dir;
+    out->R_ref[kk] = R * so3::exp(phi) * B;
+    // The body rate of R exp(phi(t)) is Jr(phi) phi_dot; with phi_dot parallel to phi (no cross
+    // rate) that is phi_dot itself.
+    const Vec3 body_rate = overshoot ? Vec3(so3::rightJacobian(phi) * phi_dot) : phi_dot;
+    out->omega_ref[kk] = B.transpose() * body_rate + sigma * v_y_[kk] * e3;
     out->thrust[kk] = governedThrust(out->R_ref[kk], v_t_[kk]);
     out->tilt_left[kk] = std::abs(theta_t - s_t_[kk]);
   }
@@ -457,6 +492,34 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
   out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
   return true;
+}
+
+bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, double theta_t,
+                                        const RotorVec& f_min, const RotorVec& f_max) const {
+  const double v0 = -omega_B.dot(a);  // the rate away from b3_d
+  if (!settings_.long_way || !(v0 > 0.0) || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
+    return false;
+  if (std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) return false;
+  const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
+  if (cross.norm() >= 0.5 * v0) return false;
+  const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
+  const double acc = settings_.saving_acceleration_fraction * top;
+  const double dec = settings_.saving_deceleration_fraction * top;
+  const double rev = std::max(settings_.saving_reversal_fraction * top, dec);
+  if (!(acc > 0.0 && rev > 0.0)) return false;
+  // Stopping where b3 stays above the horizon costs no thrust pointing down: come back.
+  const double stop_angle = v0 * v0 / (2.0 * rev);
+  const double horizon = 0.5 * M_PI;
+  if (theta_t + stop_angle <= horizon) return false;
+  // Otherwise choose the way with the shorter time below the horizon (where the thrust pushes
+  // the vehicle down). Back: braking from the rate at the horizon, then speeding up from rest
+  // back to it. On: the half-turn from the horizon (or from here) to the horizon on the other
+  // side at no less than the present rate.
+  const double v_h =
+      theta_t < horizon ? std::sqrt(std::max(0.0, v0 * v0 - 2.0 * rev * (horizon - theta_t))) : v0;
+  const double back = v_h / rev + std::sqrt(2.0 * (theta_t + stop_angle - horizon) / acc);
+  const double on = (1.5 * M_PI - std::max(theta_t, horizon)) / v0;
+  return on < back;
 }
 
 bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, double theta_t,

@@ -65,6 +65,7 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.turning_thrust_fraction, h.turning_thrust_fraction));
   EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
   EXPECT_TRUE(near(g.overshoot_cross_braking_fraction, h.overshoot_cross_braking_fraction));
+  EXPECT_EQ(g.long_way, h.long_way);
   EXPECT_TRUE(near(g.release_rate_rad_s, h.release_rate_rad_s));
   EXPECT_TRUE(near(g.braking_lead_s, h.braking_lead_s));
   EXPECT_TRUE(near(g.inverted_thrust_fraction, h.inverted_thrust_fraction));
@@ -133,7 +134,7 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
            braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false,
            coast_start_angle_deg: 12, coast_end_angle_deg: 40, coast_rate_rad_s: 5,
            coast_thrust_fraction: 0.8, input_weight_factor: 4,
-           overshoot_cross_braking_fraction: 0.25,
+           overshoot_cross_braking_fraction: 0.25, long_way: false,
            half_turn: {enabled: false, tilt_band_deg: 20, max_rate_rad_s: 1, axis_band_deg: 5,
                        acceleration_fraction: 0.7,
                        deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
@@ -160,6 +161,7 @@ replan_angle_deg: 45
   EXPECT_EQ(s.governor.braking_lead_s, 0.01);
   EXPECT_EQ(s.governor.inverted_thrust_fraction, 0.5);
   EXPECT_EQ(s.governor.overshoot_cross_braking_fraction, 0.25);
+  EXPECT_FALSE(s.governor.long_way);
   EXPECT_FALSE(s.governor.yaw_free_while_tilting);
   EXPECT_NEAR(s.governor.coast_start_angle_rad, 12 * M_PI / 180, 1e-12);
   EXPECT_NEAR(s.governor.coast_end_angle_rad, 40 * M_PI / 180, 1e-12);
@@ -204,6 +206,8 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
       << e;
   e = errorOf("governor:\n  enabled: yes\n");
   EXPECT_NE(e.find("governor.enabled: expected true or false"), std::string::npos) << e;
+  e = errorOf("governor:\n  long_way: 1\n");
+  EXPECT_NE(e.find("governor.long_way: expected true or false"), std::string::npos) << e;
   // Range checks come from validate(), located in the file.
   e = errorOf("ocp:\n  weights:\n    R_U: 0\n");
   EXPECT_NE(e.find("test.yaml:3: ocp.weights.R_U: must be > 0"), std::string::npos) << e;

@@ -13,8 +13,9 @@
 // The path (recomputed every step from the predicted attitude R and rate omega, so it never runs
 // away from the vehicle), in the body frame of R with E = R^T R_d:
 //   E = exp(theta_t a^) exp(psi e3^),   a perpendicular to e3 (tilt first, then heading),
-//   R_ref,k = R exp(s_k a^) exp(y_k e3^),
-// where s_k in [0, theta_t] and y_k in [0, psi] follow bang-bang rate profiles bounded by a
+//   R_ref,k = R exp(s_k a^ + c_k c^) exp(y_k e3^),   c perpendicular to a and e3,
+// (c_k = 0 unless the vehicle turns toward b3_d faster than it can brake: see
+// overshoot_cross_braking_fraction), where s_k in [0, theta_t] and y_k in [0, psi] follow bang-bang rate profiles bounded by a
 // fraction of the angular acceleration the rotors can give about a (roll/pitch) and about b3
 // (yaw), starting from the current rate. The tilt goes first because it is fast (small inertia,
 // long lever arms) and because thrust pointing down is what brings the vehicle down; the slow
@@ -157,14 +158,30 @@ struct GovernorSettings {
   double inverted_thrust_fraction = 1.0;
   /// The relaxed terminal cone stays this far (in b3^T e3) below the planned terminal attitude.
   double cone_margin = 0.1;
-  /// When the rate toward b3_d is more than the profile can brake before it (v^2 > 2 0.8 a_top
-  /// theta, a_top = maxTiltAcceleration), the path keeps the rate across its tilt axis instead
-  /// of zeroing it, braked at this share of a_top, with the path's attitude turned by it: b3 then
-  /// passes beside b3_d instead of through it at full speed and out the other side. Measured
-  /// (seed 3, case 92: 114 deg, 17 rad/s; the floor optimum loses 0.04 m): 5.29 m lost from 30 m
+  /// When the rate toward b3_d is more than 0.8 of the largest tilt moment could brake before it
+  /// (v^2 > 2 0.8 a_top theta, a_top = maxTiltAcceleration; a fixed test, not the profile's own
+  /// shares and lead, which brake at less), the path keeps the rate across its tilt axis instead
+  /// of zeroing it, braked linearly at this share of a_top (the axis across is not a, so that is
+  /// a scale, not its exact authority), with the path's attitude turned by it (the exact integral;
+  /// the rate is Jr(phi) dphi/dt of that attitude): b3 then passes beside b3_d instead of through
+  /// it at full speed and out the other side. Measured (seed 3, case 92: 114 deg, 17.3 rad/s, 14.7
+  /// of it toward b3_d; the floor optimum loses 0.04 m): 5.29 m lost from 30 m
   /// at 0 (off), 0.22 m at 0.5; 100-case sweeps, seeds 1 / 2 / 3: 95 / 91 / 92 of 103 (91 on
   /// seed 3 off); without the overshoot condition 79 and 78 (seeds 1, 3). 0: off.
   double overshoot_cross_braking_fraction = 0.5;
+  /// Turning away from b3_d fast enough that stopping would carry b3 below the horizon, the path
+  /// goes on round the long way (through upside down, about the same axis) when that keeps b3
+  /// below the horizon, where the thrust pushes the vehicle down, for less time than stopping
+  /// and coming back (estimates: braking at saving_reversal_fraction and speeding up at
+  /// saving_acceleration_fraction of maxTiltAcceleration; going on at no less than the present
+  /// rate): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
+  /// pitch): stopping took b3 to 166 deg and 6.74 m from a 30 m hover, going on 1.90 m. Only with
+  /// every rotor working, |omega_z| below spin.min_rate_rad_s (a fast spin is the spin target's;
+  /// without this gate the 100-case sweep falls from 95 to 74 of 103) and the rate across the
+  /// tilt axis under half the rate away (a turn mostly about the tilt axis). Chosen once and kept
+  /// (as the sticky axis) until the tilt left is back below pi - sticky_band_rad, or dropped if
+  /// the spin about b3 reaches spin.min_rate_rad_s on the way. docs/experiments.md has the sweeps.
+  bool long_way = true;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
   /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.
   /// true (altitude-saving): while a node's thrust points away from b3_d it asks for the least
@@ -315,6 +332,9 @@ class ReferenceGovernor {
   /// The share of maxTiltAcceleration an overshoot is judged against (see
   /// GovernorSettings::overshoot_cross_braking_fraction).
   static constexpr double kOvershootBrakingShare = 0.8;
+  /// Whether GovernorSettings::long_way applies from (R, omega) with tilt axis a and tilt theta_t.
+  bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, double theta_t, const RotorVec& f_min,
+                       const RotorVec& f_max) const;
 
   const Vehicle* vehicle_;
   GovernorSettings settings_;
@@ -324,6 +344,8 @@ class ReferenceGovernor {
   int roll_axis_;  ///< body axis (0 or 1) with the smallest inertia perpendicular to b3
   bool engaged_ = false;
   bool have_sticky_ = false;
+  bool long_way_ = false;  ///< going round the long way (see GovernorSettings::long_way)
+  bool overshoot_ = false;  ///< the approach overshoots (latched; see plan)
   bool coasting_ = false;
   bool coast_used_ = false;
   bool half_turn_ = false;

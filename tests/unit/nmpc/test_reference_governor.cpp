@@ -403,8 +403,6 @@ TEST(ReferenceGovernor, SpinTargetTurnsB3TowardB3dAndKeepsTheSpin) {
 
 namespace {
 
-// Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
-// goal with a smaller rate (and has started braking earlier).
 // Turning toward b3_d faster than the profile can brake before it, the path keeps the rate across
 // its tilt axis (braked at overshoot_cross_braking_fraction of the largest tilt moment) instead
 // of asking to zero it at once; slower, or with the option off, the cross rate is dropped.
@@ -430,26 +428,126 @@ TEST(ReferenceGovernor, AnOvershootKeepsTheRateAcrossTheTiltAxis) {
   ASSERT_GT(16.0 * 16.0, 2.0 * 0.8 * top * 1.9);  // 16 rad/s toward b3_d cannot stop there
   const GovernedReference fast = planned(16.0 * a + 6.0 * c);
   EXPECT_NEAR(crossAt(fast, 0), 6.0, 1e-6);
-  const double at_N = std::max(0.0, 6.0 - s.overshoot_cross_braking_fraction * top * kN * kDt);
-  EXPECT_NEAR(crossAt(fast, kN), at_N, 1e-6);
   EXPECT_TRUE(fast.R_ref[0].isApprox(R, 1e-12));
-  // The path's attitude turns with the kept rate: b3 moves across the straight tilt's plane.
+  // The kept rate is braked at the set share: the cross angle the path has turned after the
+  // horizon is that of a rate falling linearly from 6 rad/s (the attitude, read back with log).
+  const double T = kN * kDt, b = s.overshoot_cross_braking_fraction * top;
+  const double ts = std::min(T, 6.0 / b);
+  const Vec3 phi_N = so3::log(R.transpose() * fast.R_ref[kN]);
+  EXPECT_NEAR(phi_N.dot(c), 6.0 * ts - 0.5 * b * ts * ts, 1e-9);
+  // Rate and attitude describe the same path (the rate is Jr(phi) phi_dot, not phi_dot): the
+  // step between nodes matches the mean of the node rates to the trapezoid's O(dt^2).
+  for (int k = 1; k <= kN; ++k) {
+    const std::size_t kk = static_cast<std::size_t>(k);
+    const Vec3 step = so3::log(fast.R_ref[kk - 1].transpose() * fast.R_ref[kk]);
+    EXPECT_LT((step - 0.5 * kDt * (fast.omega_ref[kk - 1] + fast.omega_ref[kk])).norm(), 3e-4)
+        << "node " << k;
+  }
+  // The path's attitude turns with the kept rate: b3 moves the way the cross rate carries it
+  // (omega = c turns b3 toward R (c x e3)), across the straight tilt's plane.
   const GovernedReference straight = planned(16.0 * a + 6.0 * c, [] {
     GovernorSettings off;
     off.overshoot_cross_braking_fraction = 0.0;
     return off;
   }());
   EXPECT_NEAR(crossAt(straight, 0), 0.0, 1e-9);
-  EXPECT_GT((fast.R_ref[kN].col(2) - straight.R_ref[kN].col(2)).norm(), 0.05);
-  // Slow toward b3_d: the profile brakes in time, the cross rate is dropped as before.
+  const Vec3 carried = R * c.cross(Vec3::UnitZ());
+  EXPECT_GT((fast.R_ref[kN].col(2) - straight.R_ref[kN].col(2)).dot(carried), 0.05);
+  // Slow toward b3_d: the profile brakes in time, the cross rate is dropped as before; also
+  // just inside the overshoot threshold (v^2 = 2 0.6 a_top theta < 2 0.8 a_top theta).
   EXPECT_NEAR(crossAt(planned(2.0 * a + 6.0 * c), 0), 0.0, 1e-9);
+  EXPECT_NEAR(crossAt(planned(std::sqrt(2.0 * 0.6 * top * 1.9) * a + 6.0 * c), 0), 0.0, 1e-9);
   // Turning away from b3_d: no overshoot either.
   EXPECT_NEAR(crossAt(planned(-16.0 * a + 6.0 * c), 0), 0.0, 1e-9);
-  GovernorSettings bad;
-  bad.overshoot_cross_braking_fraction = -0.1;
-  EXPECT_NE(validate(bad).find("overshoot_cross_braking_fraction"), std::string::npos);
+  for (const double v : {-0.1, 2.5, std::numeric_limits<double>::quiet_NaN()}) {
+    GovernorSettings bad;
+    bad.overshoot_cross_braking_fraction = v;
+    EXPECT_NE(validate(bad).find("overshoot_cross_braking_fraction"), std::string::npos) << v;
+  }
 }
 
+// The overshoot is latched for the approach: once kept, the cross rate stays kept below the
+// entry threshold (no keeping and dropping on alternate steps) until the turn toward b3_d is
+// over; and it does not start within the release angle, where the tilt axis is ill-defined.
+TEST(ReferenceGovernor, AnOvershootIsLatchedUntilTheApproachIsOver) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const Mat3 R = so3::exp(Vec3(1.9, 0.0, 0.0));
+  ReferenceGovernor probe = makeGovernor();
+  GovernedReference out;
+  ASSERT_TRUE(probe.plan(R, Vec3::Zero(), t, lo, hi, &out));
+  const Vec3 a = firstAxis(out);
+  const Vec3 c = Vec3::UnitZ().cross(a).normalized();
+  const double top = maxTiltAcceleration(firefly(), lo, hi, a);
+  const double slow = std::sqrt(2.0 * 0.6 * top * 1.9);  // below the entry threshold
+  const auto crossOf = [&](const GovernedReference& g) { return g.omega_ref[0].dot(c); };
+  ReferenceGovernor g = makeGovernor();
+  ASSERT_TRUE(g.plan(R, 16.0 * a + 6.0 * c, t, lo, hi, &out));
+  EXPECT_NEAR(crossOf(out), 6.0, 1e-6);
+  ASSERT_TRUE(g.plan(R, slow * a + 6.0 * c, t, lo, hi, &out));
+  EXPECT_NEAR(crossOf(out), 6.0, 1e-6) << "latched";
+  ASSERT_TRUE(g.plan(R, -1.0 * a + 6.0 * c, t, lo, hi, &out));
+  EXPECT_NEAR(crossOf(out), 0.0, 1e-9) << "the approach is over";
+  ASSERT_TRUE(g.plan(R, slow * a + 6.0 * c, t, lo, hi, &out));
+  EXPECT_NEAR(crossOf(out), 0.0, 1e-9) << "not re-entered below the threshold";
+  // Within the release angle (5 deg) even a fast approach does not start one.
+  ReferenceGovernor near = makeGovernor();
+  ASSERT_TRUE(near.plan(R, 16.0 * a, t, lo, hi, &out));  // engage first (109 deg)
+  const Mat3 R_near = so3::exp(Vec3(5.0 * kDeg, 0.0, 0.0));
+  ASSERT_TRUE(near.plan(R_near, 16.0 * a + 6.0 * c, t, lo, hi, &out));  // same tilt axis a
+  EXPECT_NEAR(crossOf(out), 0.0, 1e-9);
+}
+
+// Turning away from b3_d so fast that stopping would carry b3 below the horizon, the path goes on
+// round the long way when that keeps b3 below the horizon for less time: 60 deg tilted, 14 rad/s
+// away about roll (stopping would take it to 134 deg: 0.33 s below the horizon, against 0.22 s
+// going on), it plans 300 deg on about -a from the current rate instead of braking it; slower
+// (stopping above the horizon), spinning about b3, mostly across the tilt axis, or with the
+// option off, it stops and comes back.
+TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const Mat3 R = so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0));  // b3_d = e3 is reached about -x
+  const auto planned = [&](const Vec3& w, const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    // Engage first (beyond 30 deg), then plan from the state under test.
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+    EXPECT_TRUE(g.plan(R, w, t, lo, hi, &out));
+    return std::make_pair(out, g);
+  };
+  const Vec3 away(14.0, 0.0, 0.0);  // +x: b3 tilts further from e3
+  auto [on, g_on] = planned(away);
+  EXPECT_NEAR(on.theta_tilt, 2.0 * M_PI - 60.0 * kDeg, 1e-6);
+  // The path keeps turning the way it turns (the rate along +x is not braked to a reversal).
+  EXPECT_GT(on.omega_ref[static_cast<std::size_t>(kN)].x(), 13.0);
+  EXPECT_GT(so3::angle(on.R_ref[static_cast<std::size_t>(kN)].transpose() * R), 0.6);
+  // Kept on the next step, now 100 deg tilted and still turning away (the choice is sticky), ...
+  GovernedReference next;
+  ASSERT_TRUE(g_on.plan(so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0)), away, t, lo, hi, &next));
+  EXPECT_NEAR(next.theta_tilt, 2.0 * M_PI - 100.0 * kDeg, 1e-6);
+  // ... and over once past upside down: the short way again.
+  ASSERT_TRUE(g_on.plan(so3::exp(Vec3(200.0 * kDeg, 0.0, 0.0)), away, t, lo, hi, &next));
+  EXPECT_NEAR(next.theta_tilt, 160.0 * kDeg, 1e-6);
+  // Spun up about b3 on the way round, it is dropped too (the spin target goes the short way).
+  auto [spun, g_spun] = planned(away);
+  ASSERT_NEAR(spun.theta_tilt, 2.0 * M_PI - 60.0 * kDeg, 1e-6);
+  ASSERT_TRUE(g_spun.plan(so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0)), away + Vec3(0.0, 0.0, 4.0), t,
+                          lo, hi, &next));
+  EXPECT_NEAR(next.theta_tilt, 100.0 * kDeg, 1e-6);
+  const auto comesBack = [&](const GovernedReference& g) {
+    return g.theta_tilt < M_PI && g.omega_ref[static_cast<std::size_t>(kN)].x() < 14.0 - 1.0;
+  };
+  EXPECT_TRUE(comesBack(planned(Vec3(6.0, 0.0, 0.0)).first));  // stops above the horizon
+  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 0.0, 4.0)).first));  // a fast spin about b3
+  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 8.0, 0.0)).first));  // mostly across a
+  GovernorSettings off;
+  off.long_way = false;
+  EXPECT_TRUE(comesBack(planned(away, off).first));
+}
+
+// Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
+// goal with a smaller rate (and has started braking earlier).
 TEST(ReferenceGovernor, BrakingLeadStartsTheBrakingEarlier) {
   GovernorSettings no_lead;
   no_lead.braking_lead_s = 0.0;
@@ -662,9 +760,12 @@ TEST(ReferenceGovernor, HalfTurnScheduleFromRestOnlyAndEndsAfterTheCoast) {
   EXPECT_FALSE(g.halfTurn());
   EXPECT_EQ(g.inputWeightFactor(), s.input_weight_factor);
 
-  // Not for a node turning away from b3_d: 95 deg, turning further down at 10 rad/s.
+  // Not for a node turning away from b3_d: 95 deg, turning further down at 10 rad/s (with the
+  // long way off, which would go on round and so turn toward b3_d).
   {
-    ReferenceGovernor g2 = makeGovernor(s);
+    GovernorSettings back = s;
+    back.long_way = false;
+    ReferenceGovernor g2 = makeGovernor(back);
     ASSERT_TRUE(g2.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), t, lo, hi, &out));
     ASSERT_TRUE(g2.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(10.0, 0, 0), t, lo, hi, &out));
     ASSERT_TRUE(g2.halfTurn());
