@@ -270,16 +270,27 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double hn = h.norm();
   double theta_t = std::atan2(hn, z_d.z());
   Vec3 a = hn > 1e-9 ? Vec3(h / hn) : roll;
-  if (long_way_ && std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) {
-    // Spun up about b3 on the way round (the gyroscopic coupling): the spin target takes over,
-    // and it goes the short way.
-    long_way_ = false;
-    have_sticky_ = false;
+  if (long_way_) {
+    // The way round is given up when it no longer holds: spun up about b3 on the way (the
+    // gyroscopic coupling: the spin target takes over, the short way), a rotor lost, or the
+    // turn about the sticky axis stopped or reversed (coming back after all: going on would
+    // plan a loop from near b3_d).
+    Vec3 as = R.transpose() * sticky_axis_W_;
+    as.z() = 0.0;
+    const bool still_round = as.norm() > 0.1 && omega_B.dot(as.normalized()) > 0.0;
+    if (!still_round || std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s ||
+        !allRotorsWork(vehicle_->rotorCount(), f_min, f_max)) {
+      long_way_ = false;
+      have_sticky_ = false;
+    }
   }
   if (!long_way_ && !(theta_t > M_PI - settings_.sticky_band_rad) &&
       longWayIsBetter(omega_B, a, theta_t, f_min, f_max)) {
     // The sticky axis below takes it from here: about -a, the angle to b3_d is 2 pi - theta_t.
+    // Not a half-turn from rest any more: that schedule's collective lead would read the rate
+    // toward upside down as turning up.
     long_way_ = true;
+    half_turn_ = false;
     sticky_axis_W_ = R * (-a);
     have_sticky_ = true;
   }
@@ -320,7 +331,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // Decided once, now that the axis is known.
     const HalfTurnSchedule& ht = settings_.half_turn;
     const double cos_axis = std::cos(ht.axis_band_rad);
-    half_turn_ = ht.enabled && settings_.altitude_saving_collective &&
+    half_turn_ = ht.enabled && settings_.altitude_saving_collective && !long_way_ &&
                  allRotorsWork(vehicle_->rotorCount(), f_min, f_max) &&
                  theta_t > M_PI - ht.tilt_band_rad && theta_t < M_PI + ht.tilt_band_rad &&
                  omega_B.norm() <= ht.max_rate_rad_s &&
@@ -347,6 +358,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   if (half_turn_ && !coast && (coast_used_ || theta_t < settings_.release_angle_rad))
     half_turn_ = false;
   if (coast) {
+    overshoot_ = false;  // the coast holds the rate: no approach to latch
     out->nodes = N_ + 1;
     out->spin_target = spinning_ = false;
     out->theta_tilt = theta_t;
@@ -499,26 +511,44 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, doub
   const double v0 = -omega_B.dot(a);  // the rate away from b3_d
   if (!settings_.long_way || !(v0 > 0.0) || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
     return false;
-  if (std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) return false;
+  // Armed below the spin target's leaving rate (it is dropped at min_rate_rad_s): a yaw rate
+  // near the threshold must not arm and drop it on alternate steps, nor mix it with the target.
+  if (spinning_ ||
+      std::abs(omega_B.z()) >= kSpinLeaveRate * settings_.spin.min_rate_rad_s)
+    return false;
   const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
   if (cross.norm() >= 0.5 * v0) return false;
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   const double acc = settings_.saving_acceleration_fraction * top;
   const double dec = settings_.saving_deceleration_fraction * top;
   const double rev = std::max(settings_.saving_reversal_fraction * top, dec);
-  if (!(acc > 0.0 && rev > 0.0)) return false;
+  if (!(acc > 0.0 && dec > 0.0)) return false;
   // Stopping where b3 stays above the horizon costs no thrust pointing down: come back.
   const double stop_angle = v0 * v0 / (2.0 * rev);
   const double horizon = 0.5 * M_PI;
   if (theta_t + stop_angle <= horizon) return false;
   // Otherwise choose the way with the shorter time below the horizon (where the thrust pushes
   // the vehicle down). Back: braking from the rate at the horizon, then speeding up from rest
-  // back to it. On: the half-turn from the horizon (or from here) to the horizon on the other
-  // side at no less than the present rate.
+  // back to it. On: from the horizon (or from here) to the horizon on the other side, at the
+  // present rate (capped, not sped up: a bound on the profile) and braking at dec toward b3_d.
   const double v_h =
       theta_t < horizon ? std::sqrt(std::max(0.0, v0 * v0 - 2.0 * rev * (horizon - theta_t))) : v0;
   const double back = v_h / rev + std::sqrt(2.0 * (theta_t + stop_angle - horizon) / acc);
-  const double on = (1.5 * M_PI - std::max(theta_t, horizon)) / v0;
+  const double cap = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
+  const double v = std::min(v0, cap);
+  const double goal = 2.0 * M_PI - theta_t;  // the angle still to turn, the long way
+  const double brake_at = std::max(0.0, goal - v * v / (2.0 * dec));  // where braking starts
+  // Time from x0 to x1 (x from here along the way round, x1 <= goal): cruise, then the braking
+  // parabola v(x) = sqrt(2 dec (goal - x)).
+  const auto timeBetween = [&](double x0, double x1) {
+    double t = 0.0;
+    if (x0 < brake_at) t += (std::min(x1, brake_at) - x0) / v;
+    const double b0 = std::max(x0, brake_at);
+    if (x1 > b0) t += std::sqrt(2.0 * (goal - b0) / dec) - std::sqrt(2.0 * (goal - x1) / dec);
+    return t;
+  };
+  const double on =
+      timeBetween(std::max(0.0, horizon - theta_t), std::min(goal, 1.5 * M_PI - theta_t));
   return on < back;
 }
 

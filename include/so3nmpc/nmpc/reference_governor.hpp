@@ -15,11 +15,11 @@
 //   E = exp(theta_t a^) exp(psi e3^),   a perpendicular to e3 (tilt first, then heading),
 //   R_ref,k = R exp(s_k a^ + c_k c^) exp(y_k e3^),   c perpendicular to a and e3,
 // (c_k = 0 unless the vehicle turns toward b3_d faster than it can brake: see
-// overshoot_cross_braking_fraction), where s_k in [0, theta_t] and y_k in [0, psi] follow bang-bang rate profiles bounded by a
-// fraction of the angular acceleration the rotors can give about a (roll/pitch) and about b3
-// (yaw), starting from the current rate. The tilt goes first because it is fast (small inertia,
-// long lever arms) and because thrust pointing down is what brings the vehicle down; the slow
-// yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration
+// overshoot_cross_braking_fraction), where s_k in [0, theta_t] and y_k in [0, psi] follow
+// bang-bang rate profiles bounded by a fraction of the angular acceleration the rotors can give
+// about a (roll/pitch) and about b3 (yaw), starting from the current rate. The tilt goes first
+// because it is fast (small inertia, long lever arms) and because thrust pointing down is what
+// brings the vehicle down; the slow yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration
 // is returned too: the controller turns it into the thrusts U_ss the input cost is measured from,
 // so the cost does not fight the moments the path needs (the heading moments in particular cost a
 // lot of thrust). Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis
@@ -173,14 +173,17 @@ struct GovernorSettings {
   /// goes on round the long way (through upside down, about the same axis) when that keeps b3
   /// below the horizon, where the thrust pushes the vehicle down, for less time than stopping
   /// and coming back (estimates: braking at saving_reversal_fraction and speeding up at
-  /// saving_acceleration_fraction of maxTiltAcceleration; going on at no less than the present
-  /// rate): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
+  /// saving_acceleration_fraction of maxTiltAcceleration; going on at the present rate, capped,
+  /// braking at saving_deceleration_fraction toward b3_d): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
   /// pitch): stopping took b3 to 166 deg and 6.74 m from a 30 m hover, going on 1.90 m. Only with
-  /// every rotor working, |omega_z| below spin.min_rate_rad_s (a fast spin is the spin target's;
-  /// without this gate the 100-case sweep falls from 95 to 74 of 103) and the rate across the
-  /// tilt axis under half the rate away (a turn mostly about the tilt axis). Chosen once and kept
-  /// (as the sticky axis) until the tilt left is back below pi - sticky_band_rad, or dropped if
-  /// the spin about b3 reaches spin.min_rate_rad_s on the way. docs/experiments.md has the sweeps.
+  /// every rotor working, the spin target off and |omega_z| below its leaving rate (0.8
+  /// spin.min_rate_rad_s; a fast spin is the spin target's: without this gate the 100-case sweep
+  /// falls from 95 to 74 of 103), and the rate across the tilt axis under half the rate away (a
+  /// turn mostly about the tilt axis). Chosen once and kept (as the sticky axis) until the tilt
+  /// left is back below pi - sticky_band_rad; given up if the turn about that axis stops or
+  /// reverses, a rotor is lost, or the spin about b3 reaches spin.min_rate_rad_s. Arming ends a
+  /// half-turn schedule (its collective lead would read the turn toward upside down as turning
+  /// up). docs/experiments.md has the sweeps.
   bool long_way = true;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
   /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.

@@ -278,8 +278,16 @@ TEST(ReferenceGovernor, PlanDoesNotAllocate) {
   // A fast spin about b3: the spin target.
   g.reset();
   g.plan(so3::exp(Vec3(100 * kDeg, 0, 0)), Vec3(1, 0, 8), t, lo, hi, &out);
-  EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(out.spin_target);
+  // An overshoot past level (the cross rate kept) and the long way round.
+  g.reset();
+  const Vec3 toward(-1.0, 0.0, 0.0), across(0.0, 1.0, 0.0);  // about -x is toward up here
+  g.plan(so3::exp(Vec3(1.9, 0, 0)), 16.0 * toward + 6.0 * across, t, lo, hi, &out);
+  g.reset();
+  g.plan(so3::exp(Vec3(60 * kDeg, 0, 0)), Vec3(14, 0, 0), t, lo, hi, &out);
+  EXPECT_GT(out.theta_tilt, M_PI);
+  g.plan(so3::exp(Vec3(100 * kDeg, 0, 0)), Vec3(14, 0, 0), t, lo, hi, &out);
+  EXPECT_EQ(guard.count(), 0u);
 }
 
 TEST(GovernorSettings, ValidationNamesTheField) {
@@ -500,7 +508,7 @@ TEST(ReferenceGovernor, AnOvershootIsLatchedUntilTheApproachIsOver) {
 
 // Turning away from b3_d so fast that stopping would carry b3 below the horizon, the path goes on
 // round the long way when that keeps b3 below the horizon for less time: 60 deg tilted, 14 rad/s
-// away about roll (stopping would take it to 134 deg: 0.33 s below the horizon, against 0.22 s
+// away about roll (stopping would take it to 134 deg: 0.33 s below the horizon, against 0.23 s
 // going on), it plans 300 deg on about -a from the current rate instead of braking it; slower
 // (stopping above the horizon), spinning about b3, mostly across the tilt axis, or with the
 // option off, it stops and comes back.
@@ -544,6 +552,52 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   GovernorSettings off;
   off.long_way = false;
   EXPECT_TRUE(comesBack(planned(away, off).first));
+  // Near the spin target's threshold (dropped at 3 rad/s, armed only below 0.8 x 3): not armed.
+  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 0.0, 2.8)).first));
+  // Not with a rotor lost, and given up if one is lost on the way.
+  RotorVec hi_failed = hi;
+  hi_failed(1) = 0.0;
+  {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    ASSERT_TRUE(g.plan(R, away, t, lo, hi_failed, &out));
+    EXPECT_LT(out.theta_tilt, M_PI);
+    auto [armed, g_armed] = planned(away);
+    ASSERT_GT(armed.theta_tilt, M_PI);
+    ASSERT_TRUE(g_armed.plan(so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0)), away, t, lo, hi_failed, &out));
+    EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
+  }
+  // Given up when the turn comes back after all (no loop planned from near b3_d), and forgotten
+  // by reset().
+  {
+    auto [armed, g] = planned(away);
+    ASSERT_GT(armed.theta_tilt, M_PI);
+    GovernedReference out;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0)), Vec3(-8.0, 0.0, 0.0), t, lo, hi,
+                       &out));
+    EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
+    auto [armed2, g2] = planned(away);
+    ASSERT_GT(armed2.theta_tilt, M_PI);
+    g2.reset();
+    // 100 deg, turning away at 6 rad/s: stopping costs less time below the horizon (not armed).
+    ASSERT_TRUE(g2.plan(so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0)), Vec3(6.0, 0.0, 0.0), t, lo, hi,
+                        &out));
+    EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
+  }
+  // Arming ends a half-turn schedule: its collective lead would read the rate toward upside down
+  // as turning up. Half-turn from rest at pi, then 95 deg turning further down at 10 rad/s.
+  {
+    AttitudeTarget falling = t;
+    falling.thrust_N = 0.95 * hi.sum();
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), falling, lo, hi, &out));
+    ASSERT_TRUE(g.halfTurn());
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(95 * kDeg, 0, 0)), Vec3(10.0, 0, 0), falling, lo, hi, &out));
+    ASSERT_GT(out.theta_tilt, M_PI);  // the long way
+    EXPECT_FALSE(g.halfTurn());
+    EXPECT_EQ(out.thrust[0], 0.0);  // thrust pointing down: no collective asked for
+  }
 }
 
 // Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
