@@ -67,6 +67,7 @@
 #     coast_start_angle_deg          deg           [0, 90) (0 = off)      10
 #     coast_end_angle_deg            deg           [start, 90)            30
 #     coast_rate_rad_s               rad/s         > 0                    4
+#     coast_repeat_rate_rad_s        rad/s         >= 0 (0 = off)         0.5
 #     coast_thrust_fraction          -             (0, 1]                 0.9
 #     input_weight_factor            -             > 0                    1
 #     half_turn:
@@ -189,6 +190,10 @@ governor:
   coast_start_angle_deg: 10.0
   coast_end_angle_deg: 30.0
   coast_rate_rad_s: 4.0
+  # ... and again, at any yaw rate, whenever nearly level, falling and turning slower than this
+  # about roll/pitch: not levelling the last degrees with moments the collective pays for
+  # (1003-case sweep: 881 -> 883).
+  coast_repeat_rate_rad_s: 0.5
   coast_thrust_fraction: 0.9
   # R_U on the governor's nodes is multiplied by this (1: as elsewhere). 10 with the coast and
   # the plan shares 0.5 / 0.4 (boost band 5 deg, lead 15 ms): 1.82 m lost on flip_recovery,

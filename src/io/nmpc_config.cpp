@@ -118,6 +118,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                 "saving_acceleration_fraction", "saving_deceleration_fraction",
                 "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
                 "coast_start_angle_deg", "coast_end_angle_deg", "coast_rate_rad_s",
+                "coast_repeat_rate_rad_s",
                 "coast_thrust_fraction", "input_weight_factor", "half_turn", "spin"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
@@ -170,6 +171,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
             [&](auto& v, auto& f) { s->coast_end_angle_rad = rd.number(v, f) * kDeg; });
   ifPresent(n, path, "coast_rate_rad_s",
             [&](auto& v, auto& f) { s->coast_rate_rad_s = rd.number(v, f); });
+  ifPresent(n, path, "coast_repeat_rate_rad_s",
+            [&](auto& v, auto& f) { s->coast_repeat_rate_rad_s = rd.number(v, f); });
   ifPresent(n, path, "coast_thrust_fraction",
             [&](auto& v, auto& f) { s->coast_thrust_fraction = rd.number(v, f); });
   ifPresent(n, path, "input_weight_factor",

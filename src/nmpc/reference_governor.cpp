@@ -107,6 +107,8 @@ std::string validate(const GovernorSettings& s) {
     e << "input_weight_factor must be positive, got " << s.input_weight_factor;
   } else if (!(std::isfinite(s.coast_rate_rad_s) && s.coast_rate_rad_s > 0.0)) {
     e << "coast_rate_rad_s must be positive, got " << s.coast_rate_rad_s;
+  } else if (!(std::isfinite(s.coast_repeat_rate_rad_s) && s.coast_repeat_rate_rad_s >= 0.0)) {
+    e << "coast_repeat_rate_rad_s must be >= 0, got " << s.coast_repeat_rate_rad_s;
   } else if (!(std::isfinite(s.coast_thrust_fraction) && s.coast_thrust_fraction > 0.0 &&
                s.coast_thrust_fraction <= 1.0)) {
     e << "coast_thrust_fraction must be in (0, 1], got " << s.coast_thrust_fraction;
@@ -349,6 +351,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
                omega_B.norm() <= settings_.coast_rate_rad_s) {
       coast = true;
       coast_used_ = true;
+    } else if (wants_all && theta_t < settings_.coast_start_angle_rad &&
+               omega_B.head<2>().norm() <= settings_.coast_repeat_rate_rad_s) {
+      // Nearly level and falling, still engaged (a yaw spin to brake): hold the rates at full
+      // collective instead of levelling the last degrees with moments the collective pays for.
+      coast = true;
     }
   }
   coasting_ = coast;

@@ -66,6 +66,7 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(g.cone_margin, h.cone_margin));
   EXPECT_TRUE(near(g.overshoot_cross_braking_fraction, h.overshoot_cross_braking_fraction));
   EXPECT_EQ(g.long_way, h.long_way);
+  EXPECT_TRUE(near(g.coast_repeat_rate_rad_s, h.coast_repeat_rate_rad_s));
   EXPECT_TRUE(near(g.release_rate_rad_s, h.release_rate_rad_s));
   EXPECT_TRUE(near(g.braking_lead_s, h.braking_lead_s));
   EXPECT_TRUE(near(g.inverted_thrust_fraction, h.inverted_thrust_fraction));
@@ -133,6 +134,7 @@ rti: {qp_solver: riccati, run_to_convergence: true, feedback_budget_s: 0.002}
 governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_rate_rad_s: 2,
            braking_lead_s: 0.01, inverted_thrust_fraction: 0.5, yaw_free_while_tilting: false,
            coast_start_angle_deg: 12, coast_end_angle_deg: 40, coast_rate_rad_s: 5,
+           coast_repeat_rate_rad_s: 0.75,
            coast_thrust_fraction: 0.8, input_weight_factor: 4,
            overshoot_cross_braking_fraction: 0.25, long_way: false,
            half_turn: {enabled: false, tilt_band_deg: 20, max_rate_rad_s: 1, axis_band_deg: 5,
@@ -166,6 +168,7 @@ replan_angle_deg: 45
   EXPECT_NEAR(s.governor.coast_start_angle_rad, 12 * M_PI / 180, 1e-12);
   EXPECT_NEAR(s.governor.coast_end_angle_rad, 40 * M_PI / 180, 1e-12);
   EXPECT_EQ(s.governor.coast_rate_rad_s, 5.0);
+  EXPECT_EQ(s.governor.coast_repeat_rate_rad_s, 0.75);
   EXPECT_EQ(s.governor.coast_thrust_fraction, 0.8);
   EXPECT_EQ(s.governor.input_weight_factor, 4.0);
   const nmpc::HalfTurnSchedule& h = s.governor.half_turn;

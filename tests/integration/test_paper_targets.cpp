@@ -131,15 +131,16 @@ OneCase flySweepCase(Controller& c, int i) {
   return {k, runSweepCase(k, s, o, firefly(), c)};
 }
 
-// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 77 and 88; 13.3, 12.2, 15.6, 12.1 and
-// 15.8 m), the vehicle is home within the 10 s window: the position loop's shaped way back
+// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 78 and 88; 13.4, 12.2, 14.5, 14.6 and
+// 16.2 m), the vehicle is home within the 10 s window: the position loop's shaped way back
 // (return_speed_m_s, 3/4 of max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases
-// 21, 62 and 88 were still flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off);
-// 45 and 77 were home. (Cases 25 and 84 were the far ones here, 11-12 m, before the governor's
-// spin target; now 8.0 and 6.7 m.)
+// 21, 62 and 88 were still flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off),
+// and 78 too; 45 was home. (Cases 25 and 84 were the far ones here, 11-12 m, before the
+// governor's spin target, now 8.0 and 6.7 m; case 77, 12.1 m, is thrown 10.9 m since the coast
+// through level may start again, session 9.)
 TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
   auto c = makeController("nmpc", firefly());
-  for (const int i : {21, 45, 62, 77, 88}) {
+  for (const int i : {21, 45, 62, 78, 88}) {
     const SweepCaseResult r = flySweepCase(*c, i).result;
     EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
     EXPECT_GT(r.metrics.max_position_error_m, 11.0) << "case " << i << " is no longer a far one";

@@ -227,6 +227,15 @@ struct GovernorSettings {
   double coast_end_angle_rad = 30.0 * M_PI / 180.0;
   double coast_rate_rad_s = 4.0;
   double coast_thrust_fraction = 0.9;
+  /// A coast may also start again, any number of times and at any yaw rate, while |T_d| is at
+  /// least coast_thrust_fraction of the rotors' sum, the tilt left is below
+  /// coast_start_angle_rad and the roll/pitch rate is at most this [rad/s] (0: off). A vehicle
+  /// level but still engaged by the heading error of a yaw spin otherwise levels its last
+  /// degrees with bang-bang moments that the allocation pays for with collective (case 29 of
+  /// the 100-case sweep: 28-29 N of the 34.9 N asked while falling at 4-5 m/s). Measured: case
+  /// 29 loses 6.16 m from 30 m instead of 6.41 m, 1003-case sweep 881 -> 883 (289 and 923 home,
+  /// none lost), 100-case sweeps and flip_recovery unchanged.
+  double coast_repeat_rate_rad_s = 0.5;
   /// R_U is multiplied by this on the nodes of a plan (>= 1 in practice): U_ss there is the
   /// plan's rotor pattern (one long-lever rotor upside down, all but one braking, all while
   /// coasting), and a heavier U - U_ss cost flies it rather than trading collective for

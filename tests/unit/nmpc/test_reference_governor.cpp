@@ -600,6 +600,53 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   }
 }
 
+// Nearly level, falling (|T_d| at the position loop's cap) and still engaged by a yaw spin: the
+// plan coasts again (every rotor at f_max, the rates held) whenever the roll/pitch rate is slow,
+// even after the engagement's first coast; not with a faster roll/pitch rate or with it off.
+TEST(ReferenceGovernor, ALevelFallingSpinCoastsAgainAtFullCollective) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const double full = hi.sum();
+  AttitudeTarget t = hoverTarget();
+  t.thrust_N = 0.95 * full;
+  const Mat3 level = so3::exp(Vec3(5.0 * kDeg, 0.0, 0.0));
+  const auto planned = [&](const Vec3& w, const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    // Engaged far from b3_d, turning fast (no first coast there), then nearly level.
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0)), Vec3(-6, 0, 6), t, lo, hi, &out));
+    EXPECT_TRUE(g.plan(level, w, t, lo, hi, &out));
+    return out;
+  };
+  const Vec3 slow(0.3, 0.2, 5.0);
+  const GovernedReference c = planned(slow);
+  EXPECT_EQ(c.thrust[0], full);
+  EXPECT_TRUE(c.omega_ref[static_cast<std::size_t>(kN)].isApprox(slow, 1e-12));
+  EXPECT_TRUE(c.alpha_ref[0].isZero(0.0));
+  EXPECT_LT(planned(Vec3(0.8, 0.0, 5.0)).thrust[0], full);  // rolling faster than 0.5 rad/s
+  GovernorSettings off;
+  off.coast_repeat_rate_rad_s = 0.0;
+  EXPECT_LT(planned(slow, off).thrust[0], full);
+  // Any number of times: after a coast has ended (|T_d| dropped), slow and falling again.
+  {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0, 0)), Vec3(-6, 0, 6), t, lo, hi, &out));
+    ASSERT_TRUE(g.plan(level, slow, t, lo, hi, &out));
+    ASSERT_EQ(out.thrust[0], full);
+    AttitudeTarget hover = t;
+    hover.thrust_N = firefly().mass() * kGravity;
+    ASSERT_TRUE(g.plan(level, slow, hover, lo, hi, &out));
+    EXPECT_LT(out.thrust[0], full);
+    ASSERT_TRUE(g.plan(level, slow, t, lo, hi, &out));
+    EXPECT_EQ(out.thrust[0], full);
+  }
+  for (const double v : {-0.1, std::numeric_limits<double>::quiet_NaN()}) {
+    GovernorSettings bad;
+    bad.coast_repeat_rate_rad_s = v;
+    EXPECT_NE(validate(bad).find("coast_repeat_rate_rad_s"), std::string::npos) << v;
+  }
+}
+
 // Braking is planned braking_lead_s early: from the same state, the plan with a lead reaches the
 // goal with a smaller rate (and has started braking earlier).
 TEST(ReferenceGovernor, BrakingLeadStartsTheBrakingEarlier) {
