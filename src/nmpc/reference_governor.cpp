@@ -181,7 +181,12 @@ double maxTiltAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorV
 
 ReferenceGovernor::ReferenceGovernor(const Vehicle& vehicle, const GovernorSettings& s,
                                      const Vec3& omega_max_rad_s, double dt_s, int N)
-    : vehicle_(&vehicle), settings_(s), omega_max_(omega_max_rad_s), dt_(dt_s), N_(N) {
+    : vehicle_(&vehicle),
+      settings_(s),
+      omega_max_(omega_max_rad_s),
+      tilt_rate_cap_(s.rate_fraction * std::min(omega_max_rad_s.x(), omega_max_rad_s.y())),
+      dt_(dt_s),
+      N_(N) {
   const std::string err = validate(s);
   if (!err.empty()) throw std::invalid_argument("GovernorSettings: " + err);
   if (N < 1 || N + 1 > GovernedReference::kMaxNodes) {
@@ -277,9 +282,8 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // gyroscopic coupling: the spin target takes over, the short way), a rotor lost, or the
     // turn about the sticky axis stopped or reversed (coming back after all: going on would
     // plan a loop from near b3_d).
-    Vec3 as = R.transpose() * sticky_axis_W_;
-    as.z() = 0.0;
-    const bool still_round = as.norm() > 0.1 && omega_B.dot(as.normalized()) > 0.0;
+    Vec3 as;
+    const bool still_round = stickyAxisInBody(R, &as) && omega_B.dot(as) > 0.0;
     if (!still_round || std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s ||
         !allRotorsWork(vehicle_->rotorCount(), f_min, f_max)) {
       long_way_ = false;
@@ -298,14 +302,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   }
   if (theta_t > M_PI - settings_.sticky_band_rad || long_way_) {
     bool chosen = false;
-    if (have_sticky_) {
-      Vec3 as = R.transpose() * sticky_axis_W_;
-      as.z() = 0.0;
-      if (as.norm() > 0.1) {
-        a = as.normalized();
-        chosen = true;
-      }
-    }
+    if (have_sticky_) chosen = stickyAxisInBody(R, &a);
     if (!chosen) {
       // (Nearly) upside down: the shortest tilt direction is set by noise, so choose on purpose.
       // Exactly upside down E is a half-turn about a horizontal axis: follow it if the heading
@@ -417,7 +414,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const double yaw_thrust = saving && thrust < mid ? mid : thrust;
   const double avail_y =
       availableAngularAcceleration(*vehicle_, f_min, f_max, yaw_thrust, sigma * e3);
-  const double cap_t = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
+  const double cap_t = tilt_rate_cap_;
   const double cap_y = settings_.rate_fraction * omega_max_.z();
   // The largest tilt moment's acceleration: the saving profile's scale and the overshoot test.
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
@@ -478,7 +475,6 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   overshoot_ = approaching &&
                (overshoot_ || (theta_t > settings_.release_angle_rad &&
                                v_toward * v_toward > 2.0 * kOvershootBrakingShare * top * theta_t));
-  const bool overshoot = overshoot_;
   const double cross_braking = settings_.overshoot_cross_braking_fraction * top;
   const Vec3 cross_dir = cross_rate > 1e-9 ? Vec3(cross / cross_rate) : Vec3::Zero();
   for (int k = 0; k <= N_; ++k) {
@@ -488,7 +484,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // exact integral, so the attitude and the rate below describe the same path.
     const double t = k * dt_;
     double c_rate = 0.0, c_angle = 0.0;
-    if (overshoot) {
+    if (overshoot_) {
       const double t_stop = cross_braking > 0.0 ? cross_rate / cross_braking : t;
       const double ts = std::min(t, t_stop);
       c_rate = std::max(0.0, cross_rate - cross_braking * t);
@@ -499,7 +495,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     out->R_ref[kk] = R * so3::exp(phi) * B;
     // The body rate of R exp(phi(t)) is Jr(phi) phi_dot; with phi_dot parallel to phi (no cross
     // rate) that is phi_dot itself.
-    const Vec3 body_rate = overshoot ? Vec3(so3::rightJacobian(phi) * phi_dot) : phi_dot;
+    const Vec3 body_rate = overshoot_ ? Vec3(so3::rightJacobian(phi) * phi_dot) : phi_dot;
     out->omega_ref[kk] = B.transpose() * body_rate + sigma * v_y_[kk] * e3;
     out->thrust[kk] = governedThrust(out->R_ref[kk], v_t_[kk]);
     out->tilt_left[kk] = std::abs(theta_t - s_t_[kk]);
@@ -510,6 +506,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   }
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
   out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
+  return true;
+}
+
+bool ReferenceGovernor::stickyAxisInBody(const Mat3& R, Vec3* a) const {
+  Vec3 as = R.transpose() * sticky_axis_W_;
+  as.z() = 0.0;
+  if (!(as.norm() > 0.1)) return false;
+  *a = as.normalized();
   return true;
 }
 
@@ -541,8 +545,7 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, doub
   const double v_h =
       theta_t < horizon ? std::sqrt(std::max(0.0, v0 * v0 - 2.0 * rev * (horizon - theta_t))) : v0;
   const double back = v_h / rev + std::sqrt(2.0 * (theta_t + stop_angle - horizon) / acc);
-  const double cap = settings_.rate_fraction * std::min(omega_max_.x(), omega_max_.y());
-  const double v = std::min(v0, cap);
+  const double v = std::min(v0, tilt_rate_cap_);
   const double goal = 2.0 * M_PI - theta_t;  // the angle still to turn, the long way
   const double brake_at = std::max(0.0, goal - v * v / (2.0 * dec));  // where braking starts
   // Time from x0 to x1 (x from here along the way round, x1 <= goal): cruise, then the braking

@@ -19,15 +19,16 @@
 // bang-bang rate profiles bounded by a fraction of the angular acceleration the rotors can give
 // about a (roll/pitch) and about b3 (yaw), starting from the current rate. The tilt goes first
 // because it is fast (small inertia, long lever arms) and because thrust pointing down is what
-// brings the vehicle down; the slow yaw starts once the tilt is nearly done and runs at its own rate. The path's angular acceleration
-// is returned too: the controller turns it into the thrusts U_ss the input cost is measured from,
-// so the cost does not fight the moments the path needs (the heading moments in particular cost a
-// lot of thrust). Upside down (theta_t near pi) the tilt axis is ill-defined: every horizontal axis
-// flips b3. The governor then takes the horizontal axis of the full geodesic when the heading is
-// tracked (E is then a half-turn about it, so no heading is lost), or the body axis with the
-// smallest inertia perpendicular to b3 when the heading is free (roll for the Firefly), and keeps
-// that choice (sticky, in the world frame) until the error has left the ambiguous region, so noise
-// cannot make it chatter between directions.
+// brings the vehicle down; the slow yaw starts once the tilt is nearly done and runs at its own
+// rate. The path's angular acceleration is returned too: the controller turns it into the thrusts
+// U_ss the input cost is measured from, so the cost does not fight the moments the path needs
+// (the heading moments in particular cost a lot of thrust). Upside down (theta_t near pi) the
+// tilt axis is ill-defined: every horizontal axis flips b3. The governor then takes the
+// horizontal axis of the full geodesic when the heading is tracked (E is then a half-turn about
+// it, so no heading is lost), or the body axis with the smallest inertia perpendicular to b3 when
+// the heading is free (roll for the Firefly), and keeps that choice (sticky, in the world frame)
+// until the error has left the ambiguous region, so noise cannot make it chatter between
+// directions.
 // The collective (altitude_saving_collective, the default): while a node's planned thrust axis
 // points away from b3_d (more than 90 deg) it asks for none, so the prioritised feed-forward
 // allocation gives just what the planned moment needs (the long-lever rotors: thrust pointing
@@ -174,8 +175,9 @@ struct GovernorSettings {
   /// below the horizon, where the thrust pushes the vehicle down, for less time than stopping
   /// and coming back (estimates: braking at saving_reversal_fraction and speeding up at
   /// saving_acceleration_fraction of maxTiltAcceleration; going on at the present rate, capped,
-  /// braking at saving_deceleration_fraction toward b3_d): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
-  /// pitch): stopping took b3 to 166 deg and 6.74 m from a 30 m hover, going on 1.90 m. Only with
+  /// braking at saving_deceleration_fraction toward b3_d): a pilot finishes the loop.
+  /// 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about pitch): stopping took b3 to 166
+  /// deg and 6.74 m from a 30 m hover, going on 1.90 m. Only with
   /// every rotor working, the spin target off and |omega_z| below its leaving rate (0.8
   /// spin.min_rate_rad_s; a fast spin is the spin target's: without this gate the 100-case sweep
   /// falls from 95 to 74 of 103), and the rate across the tilt axis under half the rate away (a
@@ -347,10 +349,14 @@ class ReferenceGovernor {
   /// Whether GovernorSettings::long_way applies from (R, omega) with tilt axis a and tilt theta_t.
   bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, double theta_t, const RotorVec& f_min,
                        const RotorVec& f_max) const;
+  /// The sticky axis (world) in the horizontal plane of R's body frame, unit, in *a; false (and
+  /// *a untouched) where it is too close to b3 to give a tilt direction.
+  bool stickyAxisInBody(const Mat3& R, Vec3* a) const;
 
   const Vehicle* vehicle_;
   GovernorSettings settings_;
   Vec3 omega_max_;
+  double tilt_rate_cap_;  ///< the tilt profile's rate cap: rate_fraction x min(omega_max x, y)
   double dt_;
   int N_;
   int roll_axis_;  ///< body axis (0 or 1) with the smallest inertia perpendicular to b3
