@@ -179,7 +179,8 @@ governor:
   # up instead of through it and out the other side (seed 3 case 92: 5.29 -> 0.22 m lost).
   overshoot_cross_braking_fraction: 0.5
   # Turning away from up so fast that stopping would take b3 below the horizon, go on round
-  # through upside down when that is back sooner (1003-case sweep: docs/experiments.md).
+  # along the circle b3 is on (through or beside upside down) when that is back sooner
+  # (1003-case sweep: docs/experiments.md).
   long_way: true
   # Coasting through level at full collective near the end of a flip (start angle 0: off).
   # Measured on flip_recovery: at 10 / 30 deg 1.89 m lost instead of 1.94 m, level 1.08 s after

@@ -290,14 +290,16 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
       have_sticky_ = false;
     }
   }
+  Vec3 round_axis;
   if (!long_way_ && !(theta_t > M_PI - settings_.sticky_band_rad) &&
-      longWayIsBetter(omega_B, a, theta_t, f_min, f_max)) {
-    // The sticky axis below takes it from here: about -a, the angle to b3_d is 2 pi - theta_t.
+      longWayIsBetter(omega_B, a, z_d, theta_t, f_min, f_max, &round_axis)) {
+    // The sticky axis below takes it from here, about the rate's own axis (-a turning straight
+    // away: the angle to b3_d is then 2 pi - theta_t).
     // Not a half-turn from rest any more: that schedule's collective lead would read the rate
     // toward upside down as turning up.
     long_way_ = true;
     half_turn_ = false;
-    sticky_axis_W_ = R * (-a);
+    sticky_axis_W_ = R * round_axis;
     have_sticky_ = true;
   }
   if (theta_t > M_PI - settings_.sticky_band_rad || long_way_) {
@@ -517,18 +519,29 @@ bool ReferenceGovernor::stickyAxisInBody(const Mat3& R, Vec3* a) const {
   return true;
 }
 
-bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, double theta_t,
-                                        const RotorVec& f_min, const RotorVec& f_max) const {
+bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d,
+                                        double theta_t, const RotorVec& f_min,
+                                        const RotorVec& f_max, Vec3* round_axis) const {
   const double v0 = -omega_B.dot(a);  // the rate away from b3_d
   if (!settings_.long_way || !(v0 > 0.0) || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
     return false;
-  // Armed below the spin target's leaving rate (it is dropped at min_rate_rad_s): a yaw rate
-  // near the threshold must not arm and drop it on alternate steps, nor mix it with the target.
-  if (spinning_ ||
-      std::abs(omega_B.z()) >= kSpinLeaveRate * settings_.spin.min_rate_rad_s)
-    return false;
+  // Armed below the yaw rate at which it is given up (plan), and never while the spin target
+  // applies: should the yaw rate climb past it on the way, the target takes over and, by its
+  // hysteresis, holds until the rate falls under kSpinLeaveRate x min_rate_rad_s, so a rate near
+  // the threshold does not arm and drop the way round on alternate steps.
+  if (spinning_ || std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) return false;
+  // The way round is the circle b3 is on: about the roll/pitch rate's own axis n, keeping all of
+  // it (straight away from b3_d that is -a, through upside down). Its closest approach to b3_d,
+  // the goal, lies more than pi ahead, since the turn is away from b3_d.
+  const double rate = omega_B.head<2>().norm();
+  const Vec3 n(omega_B.x() / rate, omega_B.y() / rate, 0.0);
+  double goal = std::atan2(z_d.dot(n.cross(Vec3::UnitZ())), z_d.z());
+  if (goal < 0.0) goal += 2.0 * M_PI;
+  // Mostly across the tilt axis and near the circle's lowest point (pi before the goal), the
+  // turn comes back up by itself: the ordinary plan, which brakes only the rate away from b3_d,
+  // is as quick, and the circle's miss of b3_d, often 30-45 deg there, is not flown.
   const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
-  if (cross.norm() >= 0.5 * v0) return false;
+  if (cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead) return false;
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   const double acc = settings_.saving_acceleration_fraction * top;
   const double dec = settings_.saving_deceleration_fraction * top;
@@ -540,13 +553,12 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, doub
   if (theta_t + stop_angle <= horizon) return false;
   // Otherwise choose the way with the shorter time below the horizon (where the thrust pushes
   // the vehicle down). Back: braking from the rate at the horizon, then speeding up from rest
-  // back to it. On: from the horizon (or from here) to the horizon on the other side, at the
-  // present rate (capped, not sped up: a bound on the profile) and braking at dec toward b3_d.
+  // back to it. On: along the circle, below the horizon from 3/2 pi to 1/2 pi before the goal, at
+  // the present rate (capped, not sped up: a bound on the profile) and braking at dec toward it.
   const double v_h =
       theta_t < horizon ? std::sqrt(std::max(0.0, v0 * v0 - 2.0 * rev * (horizon - theta_t))) : v0;
   const double back = v_h / rev + std::sqrt(2.0 * (theta_t + stop_angle - horizon) / acc);
-  const double v = std::min(v0, tilt_rate_cap_);
-  const double goal = 2.0 * M_PI - theta_t;  // the angle still to turn, the long way
+  const double v = std::min(rate, tilt_rate_cap_);
   const double brake_at = std::max(0.0, goal - v * v / (2.0 * dec));  // where braking starts
   // Time from x0 to x1 (x from here along the way round, x1 <= goal): cruise, then the braking
   // parabola v(x) = sqrt(2 dec (goal - x)).
@@ -557,9 +569,10 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, doub
     if (x1 > b0) t += std::sqrt(2.0 * (goal - b0) / dec) - std::sqrt(2.0 * (goal - x1) / dec);
     return t;
   };
-  const double on =
-      timeBetween(std::max(0.0, horizon - theta_t), std::min(goal, 1.5 * M_PI - theta_t));
-  return on < back;
+  const double on = timeBetween(std::max(0.0, goal - 1.5 * M_PI), goal - 0.5 * M_PI);
+  if (!(on < back)) return false;
+  *round_axis = n;
+  return true;
 }
 
 bool ReferenceGovernor::spinTarget(const Mat3& R, const Vec3& omega_B, double theta_t,

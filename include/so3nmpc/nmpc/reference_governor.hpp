@@ -171,21 +171,23 @@ struct GovernorSettings {
   /// seed 3 off); without the overshoot condition 79 and 78 (seeds 1, 3). 0: off.
   double overshoot_cross_braking_fraction = 0.5;
   /// Turning away from b3_d fast enough that stopping would carry b3 below the horizon, the path
-  /// goes on round the long way (through upside down, about the same axis) when that keeps b3
-  /// below the horizon, where the thrust pushes the vehicle down, for less time than stopping
-  /// and coming back (estimates: braking at saving_reversal_fraction and speeding up at
-  /// saving_acceleration_fraction of maxTiltAcceleration; going on at the present rate, capped,
-  /// braking at saving_deceleration_fraction toward b3_d): a pilot finishes the loop.
-  /// 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about pitch): stopping took b3 to 166
-  /// deg and 6.74 m from a 30 m hover, going on 1.90 m. Only with
-  /// every rotor working, the spin target off and |omega_z| below its leaving rate (0.8
-  /// spin.min_rate_rad_s; a fast spin is the spin target's: without this gate the 100-case sweep
-  /// falls from 95 to 74 of 103), and the rate across the tilt axis under half the rate away (a
-  /// turn mostly about the tilt axis). Chosen once and kept (as the sticky axis) until the tilt
-  /// left is back below pi - sticky_band_rad; given up if the turn about that axis stops or
-  /// reverses, a rotor is lost, or the spin about b3 reaches spin.min_rate_rad_s. Arming ends a
-  /// half-turn schedule (its collective lead would read the turn toward upside down as turning
-  /// up). docs/experiments.md has the sweeps.
+  /// goes on round the long way, along the circle b3 is on (about the roll/pitch rate's own
+  /// axis, keeping all of that rate; straight away from b3_d that is through upside down), when
+  /// that keeps b3 below the horizon, where the thrust pushes the vehicle down, for less time
+  /// than stopping and coming back (estimates: braking at saving_reversal_fraction and speeding
+  /// up at saving_acceleration_fraction of maxTiltAcceleration; going on at the present rate,
+  /// capped, braking at saving_deceleration_fraction toward the circle's closest approach to
+  /// b3_d): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
+  /// pitch): stopping took b3 to 166 deg and 6.74 m from a 30 m hover, going on 1.72 m; case 562
+  /// (82 deg, 5.3 rad/s away and 10.5 across) 5.92 m coming back, 1.41 m on its circle. Only
+  /// with every rotor working, the spin target off and |omega_z| below spin.min_rate_rad_s (a
+  /// fast spin is the spin target's: without this gate the 100-case sweep falls from 95 to 74 of
+  /// 103), and not for a turn mostly across the tilt axis near its circle's lowest point
+  /// (kRoundBottomAhead: it comes back up by itself). Chosen once and kept (as the sticky axis)
+  /// until the angle left to the closest approach is back below pi - sticky_band_rad; given up if
+  /// the turn about that axis stops or reverses, a rotor is lost, or the spin about b3 reaches
+  /// spin.min_rate_rad_s. Arming ends a half-turn schedule (its collective lead would read the
+  /// turn toward upside down as turning up). docs/experiments.md has the sweeps.
   bool long_way = true;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
   /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.
@@ -346,9 +348,15 @@ class ReferenceGovernor {
   /// The share of maxTiltAcceleration an overshoot is judged against (see
   /// GovernorSettings::overshoot_cross_braking_fraction).
   static constexpr double kOvershootBrakingShare = 0.8;
-  /// Whether GovernorSettings::long_way applies from (R, omega) with tilt axis a and tilt theta_t.
-  bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, double theta_t, const RotorVec& f_min,
-                       const RotorVec& f_max) const;
+  /// A turn mostly across its tilt axis whose circle reaches its lowest point within this is not
+  /// taken round. Measured from a 30 m hover: without it cases 856 and 39 of the 1003-case sweep
+  /// (lowest point 35 and 24 deg ahead) lose 1.38 and 6.45 m instead of 0.82 and 2.47 m; case
+  /// 911 (45 deg) is taken round, 3.12 m instead of 7.66 m (docs/experiments.md).
+  static constexpr double kRoundBottomAhead = 40.0 * M_PI / 180.0;
+  /// Whether GovernorSettings::long_way applies with tilt axis a, b3_d in body axes z_d and tilt
+  /// theta_t; if it does, the body axis to go round about (the roll/pitch rate's) in *round_axis.
+  bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d, double theta_t,
+                       const RotorVec& f_min, const RotorVec& f_max, Vec3* round_axis) const;
   /// The sticky axis (world) in the horizontal plane of R's body frame, unit, in *a; false (and
   /// *a untouched) where it is too close to b3 to give a tilt direction.
   bool stickyAxisInBody(const Mat3& R, Vec3* a) const;

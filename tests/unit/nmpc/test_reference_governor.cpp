@@ -465,8 +465,11 @@ TEST(ReferenceGovernor, AnOvershootKeepsTheRateAcrossTheTiltAxis) {
   // just inside the overshoot threshold (v^2 = 2 0.6 a_top theta < 2 0.8 a_top theta).
   EXPECT_NEAR(crossAt(planned(2.0 * a + 6.0 * c), 0), 0.0, 1e-9);
   EXPECT_NEAR(crossAt(planned(std::sqrt(2.0 * 0.6 * top * 1.9) * a + 6.0 * c), 0), 0.0, 1e-9);
-  // Turning away from b3_d: no overshoot either.
-  EXPECT_NEAR(crossAt(planned(-16.0 * a + 6.0 * c), 0), 0.0, 1e-9);
+  // Turning away from b3_d: no overshoot either (with the long way off; on, the path goes round
+  // about the rate's own axis: AFastTurnAwayGoesOnRoundTheLongWay).
+  GovernorSettings no_round;
+  no_round.long_way = false;
+  EXPECT_NEAR(crossAt(planned(-16.0 * a + 6.0 * c, no_round), 0), 0.0, 1e-9);
   for (const double v : {-0.1, 2.5, std::numeric_limits<double>::quiet_NaN()}) {
     GovernorSettings bad;
     bad.overshoot_cross_braking_fraction = v;
@@ -548,12 +551,47 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   };
   EXPECT_TRUE(comesBack(planned(Vec3(6.0, 0.0, 0.0)).first));  // stops above the horizon
   EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 0.0, 4.0)).first));  // a fast spin about b3
-  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 8.0, 0.0)).first));  // mostly across a
   GovernorSettings off;
   off.long_way = false;
+  // Mostly across a (8 across, 14 away): round on the circle b3 is on, about the rate's own
+  // axis, to that circle's closest approach to b3_d, 303.6 deg on (it misses b3_d by 25 deg).
+  {
+    const Vec3 w = away + Vec3(0.0, 8.0, 0.0);
+    const GovernedReference round = planned(w).first;
+    EXPECT_NEAR(round.theta_tilt, 303.6225 * kDeg, 1e-5);
+    EXPECT_LT((round.omega_ref[0] - w).norm(), 1e-9);  // all of the rate kept
+    EXPECT_TRUE(comesBack(planned(w, off).first));
+  }
+  // Mostly across a near the circle's lowest point (130 deg, 5 away and 12 across: the lowest
+  // point is 24.6 deg ahead, under kRoundBottomAhead): the turn comes back up by itself, the
+  // ordinary plan. (Going on would be estimated quicker: 0.16 s below the horizon against 0.26.)
+  {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(130.0 * kDeg, 0.0, 0.0)), Vec3(5.0, 12.0, 0.0), t, lo, hi,
+                       &out));
+    EXPECT_NEAR(out.theta_tilt, 130.0 * kDeg, 1e-6);
+  }
   EXPECT_TRUE(comesBack(planned(away, off).first));
-  // Near the spin target's threshold (dropped at 3 rad/s, armed only below 0.8 x 3): not armed.
-  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 0.0, 2.8)).first));
+  // Armed below the spin target's threshold (3 rad/s), not at it.
+  EXPECT_FALSE(comesBack(planned(away + Vec3(0.0, 0.0, 2.8)).first));
+  EXPECT_TRUE(comesBack(planned(away + Vec3(0.0, 0.0, 3.0)).first));
+  // Spun up past it on the way round: given up, the spin target takes over, and a yaw rate back
+  // just under 3 rad/s does not arm it again (the target holds down to 0.8 x 3 rad/s), so a rate
+  // near the threshold does not arm and drop it on alternate steps.
+  {
+    auto [armed, g] = planned(away + Vec3(0.0, 0.0, 2.8));
+    ASSERT_GT(armed.theta_tilt, M_PI);
+    GovernedReference out;
+    const Mat3 R100 = so3::exp(Vec3(100.0 * kDeg, 0.0, 0.0));
+    ASSERT_TRUE(g.plan(R100, away + Vec3(0.0, 0.0, 3.1), t, lo, hi, &out));
+    EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
+    EXPECT_TRUE(out.spin_target);
+    ASSERT_TRUE(g.plan(R100, away + Vec3(0.0, 0.0, 2.9), t, lo, hi, &out));
+    EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
+    EXPECT_TRUE(out.spin_target);
+  }
   // Not with a rotor lost, and given up if one is lost on the way.
   RotorVec hi_failed = hi;
   hi_failed(1) = 0.0;
