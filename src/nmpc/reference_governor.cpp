@@ -209,6 +209,7 @@ void ReferenceGovernor::reset() {
   engaged_ = false;
   have_sticky_ = false;
   long_way_ = false;
+  long_way_spun_ = false;
   overshoot_ = false;
   coasting_ = false;
   coast_used_ = false;
@@ -284,10 +285,11 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     // plan a loop from near b3_d).
     Vec3 as;
     const bool still_round = stickyAxisInBody(R, &as) && omega_B.dot(as) > 0.0;
-    if (!still_round || std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s ||
-        !allRotorsWork(vehicle_->rotorCount(), f_min, f_max)) {
+    const bool spun_up = !(std::abs(omega_B.z()) < settings_.spin.min_rate_rad_s);
+    if (!still_round || spun_up || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max)) {
       long_way_ = false;
       have_sticky_ = false;
+      if (spun_up) long_way_spun_ = true;
     }
   }
   Vec3 round_axis;
@@ -526,10 +528,12 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   if (!settings_.long_way || !(v0 > 0.0) || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
     return false;
   // Armed below the yaw rate at which it is given up (plan), and never while the spin target
-  // applies: should the yaw rate climb past it on the way, the target takes over and, by its
-  // hysteresis, holds until the rate falls under kSpinLeaveRate x min_rate_rad_s, so a rate near
-  // the threshold does not arm and drop the way round on alternate steps.
-  if (spinning_ || std::abs(omega_B.z()) >= settings_.spin.min_rate_rad_s) return false;
+  // applies; once given up for the spin, only below kSpinLeaveRate x min_rate_rad_s (until
+  // reset), so a yaw rate near the threshold does not arm and drop it on alternate steps where
+  // the spin target does not take over (off, or at a tilt under its exit angle).
+  const double arm_rate =
+      (long_way_spun_ ? kSpinLeaveRate : 1.0) * settings_.spin.min_rate_rad_s;
+  if (spinning_ || !(std::abs(omega_B.z()) < arm_rate)) return false;
   // The way round is the circle b3 is on: about the roll/pitch rate's own axis n, keeping all of
   // it (straight away from b3_d that is -a, through upside down). Its closest approach to b3_d,
   // the goal, lies more than pi ahead, since the turn is away from b3_d.
@@ -537,9 +541,10 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   const Vec3 n(omega_B.x() / rate, omega_B.y() / rate, 0.0);
   double goal = std::atan2(z_d.dot(n.cross(Vec3::UnitZ())), z_d.z());
   if (goal < 0.0) goal += 2.0 * M_PI;
+  if (!(goal > M_PI)) return false;  // b3_d (nearly) on b3: no tilt axis to turn away from
   // Mostly across the tilt axis and near the circle's lowest point (pi before the goal), the
-  // turn comes back up by itself: the ordinary plan, which brakes only the rate away from b3_d,
-  // is as quick, and the circle's miss of b3_d, often 30-45 deg there, is not flown.
+  // ordinary plan (which asks for the cross rate to stop as well) was measured quicker: the turn
+  // comes back up by itself, and the circle's miss of b3_d, often 30-45 deg there, is not flown.
   const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
   if (cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead) return false;
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);

@@ -186,7 +186,8 @@ struct GovernorSettings {
   /// (kRoundBottomAhead: it comes back up by itself). Chosen once and kept (as the sticky axis)
   /// until the angle left to the closest approach is back below pi - sticky_band_rad; given up if
   /// the turn about that axis stops or reverses, a rotor is lost, or the spin about b3 reaches
-  /// spin.min_rate_rad_s. Arming ends a half-turn schedule (its collective lead would read the
+  /// spin.min_rate_rad_s (after which it is armed again only below 0.8 of that, until released).
+  /// Arming ends a half-turn schedule (its collective lead would read the
   /// turn toward upside down as turning up). docs/experiments.md has the sweeps.
   bool long_way = true;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
@@ -371,6 +372,7 @@ class ReferenceGovernor {
   bool engaged_ = false;
   bool have_sticky_ = false;
   bool long_way_ = false;  ///< going round the long way (see GovernorSettings::long_way)
+  bool long_way_spun_ = false;  ///< the long way was given up for the spin since reset()
   bool overshoot_ = false;  ///< the approach overshoots (latched; see plan)
   bool coasting_ = false;
   bool coast_used_ = false;

@@ -512,9 +512,10 @@ TEST(ReferenceGovernor, AnOvershootIsLatchedUntilTheApproachIsOver) {
 // Turning away from b3_d so fast that stopping would carry b3 below the horizon, the path goes on
 // round the long way when that keeps b3 below the horizon for less time: 60 deg tilted, 14 rad/s
 // away about roll (stopping would take it to 134 deg: 0.33 s below the horizon, against 0.23 s
-// going on), it plans 300 deg on about -a from the current rate instead of braking it; slower
-// (stopping above the horizon), spinning about b3, mostly across the tilt axis, or with the
-// option off, it stops and comes back.
+// going on), it plans 300 deg on about -a from the current rate instead of braking it; mostly
+// across the tilt axis it goes round on its own circle; slower (stopping above the horizon),
+// spinning about b3, near the circle's lowest point, or with the option off, it stops and comes
+// back.
 TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   const AttitudeTarget t = hoverTarget();
@@ -591,6 +592,25 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
     ASSERT_TRUE(g.plan(R100, away + Vec3(0.0, 0.0, 2.9), t, lo, hi, &out));
     EXPECT_NEAR(out.theta_tilt, 100.0 * kDeg, 1e-6);
     EXPECT_TRUE(out.spin_target);
+  }
+  // Where the spin target does not take over (20 deg, under its 25 deg entry tilt), a yaw rate
+  // stepping across 3 rad/s does not arm and drop the way round on alternate steps: once given
+  // up for the spin it is armed again only below 0.8 x 3 rad/s.
+  {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    const Mat3 R20 = so3::exp(Vec3(20.0 * kDeg, 0.0, 0.0));
+    const Vec3 fast(16.0, 0.0, 0.0);
+    ASSERT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+    ASSERT_TRUE(g.plan(R20, fast + Vec3(0.0, 0.0, 2.99), t, lo, hi, &out));
+    ASSERT_NEAR(out.theta_tilt, 340.0 * kDeg, 1e-6);  // armed
+    ASSERT_TRUE(g.plan(R20, fast + Vec3(0.0, 0.0, 3.01), t, lo, hi, &out));
+    EXPECT_NEAR(out.theta_tilt, 20.0 * kDeg, 1e-6);  // given up
+    EXPECT_FALSE(out.spin_target);
+    ASSERT_TRUE(g.plan(R20, fast + Vec3(0.0, 0.0, 2.99), t, lo, hi, &out));
+    EXPECT_NEAR(out.theta_tilt, 20.0 * kDeg, 1e-6);  // not armed again
+    ASSERT_TRUE(g.plan(R20, fast + Vec3(0.0, 0.0, 2.3), t, lo, hi, &out));
+    EXPECT_NEAR(out.theta_tilt, 340.0 * kDeg, 1e-6);  // well under the threshold: armed
   }
   // Not with a rotor lost, and given up if one is lost on the way.
   RotorVec hi_failed = hi;
