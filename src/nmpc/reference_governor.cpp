@@ -13,6 +13,13 @@ namespace so3nmpc::nmpc {
 
 namespace {
 
+/// The angle about the horizontal body axis `axis` that turns b3 (e3) closest to z_d (b3_d in
+/// body axes), in [0, 2 pi): rotating e3 about it by x gives e3 cos x + (axis x e3) sin x.
+double angleToClosestApproach(const Vec3& z_d, const Vec3& axis) {
+  const double x = std::atan2(z_d.dot(axis.cross(Vec3::UnitZ())), z_d.z());
+  return x < 0.0 ? x + 2.0 * M_PI : x;
+}
+
 /// A share of an authority estimate; above 1 allowed because the estimate is a lower bound.
 bool fraction(double v) { return std::isfinite(v) && v > 0.0 && v <= 2.0; }
 
@@ -319,9 +326,8 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
       }
       if (omega_B.dot(a) < 0.0) a = -a;  // go with the motion there is
     }
-    // The angle about a that brings b3 closest to b3_d, in (0, 2 pi): keep the direction.
-    double phi = std::atan2(z_d.dot(a.cross(e3)), z_d.z());
-    if (phi < 0.0) phi += 2.0 * M_PI;
+    // Keep the direction: the angle about a to b3_d's closest approach, up to 2 pi.
+    const double phi = angleToClosestApproach(z_d, a);
     theta_t = phi;
     // Past upside down the long way is the short way again.
     if (long_way_ && phi < M_PI - settings_.sticky_band_rad) long_way_ = false;
@@ -539,8 +545,7 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   // the goal, lies more than pi ahead, since the turn is away from b3_d.
   const double rate = omega_B.head<2>().norm();
   const Vec3 n(omega_B.x() / rate, omega_B.y() / rate, 0.0);
-  double goal = std::atan2(z_d.dot(n.cross(Vec3::UnitZ())), z_d.z());
-  if (goal < 0.0) goal += 2.0 * M_PI;
+  const double goal = angleToClosestApproach(z_d, n);
   if (!(goal > M_PI)) return false;  // b3_d (nearly) on b3: no tilt axis to turn away from
   // Mostly across the tilt axis and near the circle's lowest point (pi before the goal), the
   // ordinary plan (which asks for the cross rate to stop as well) was measured quicker: the turn

@@ -187,8 +187,8 @@ struct GovernorSettings {
   /// until the angle left to the closest approach is back below pi - sticky_band_rad; given up if
   /// the turn about that axis stops or reverses, a rotor is lost, or the spin about b3 reaches
   /// spin.min_rate_rad_s (after which it is armed again only below 0.8 of that, until released).
-  /// Arming ends a half-turn schedule (its collective lead would read the
-  /// turn toward upside down as turning up). docs/experiments.md has the sweeps.
+  /// Arming ends a half-turn schedule (its collective lead would read the turn toward upside down
+  /// as turning up). docs/experiments.md has the sweeps.
   bool long_way = true;
   /// The collective schedule of a tilt plan. false (mid-range): the rule at the top of this
   /// header, bang-bang moments at tilt_{ac,de}celeration_fraction of the least-norm authority.
