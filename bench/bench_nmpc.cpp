@@ -6,7 +6,8 @@
 // counters p50_us (median), p99_us and max_us are per-call statistics; the mean is Google
 // Benchmark's time. `so3nmpc bench` prints the same statistics as a table.
 // BM_ControllerUpdate times the whole NmpcAttitudeController::update() (feedback, references,
-// governor, prepare) through repeated recoveries from 180 deg.
+// governor, prepare) through repeated recoveries from 180 deg. BM_RecoveryLawChoose times the
+// recovery law's one-off choice by rollouts, BM_RecoveryLawCommand one of its commands.
 //
 //   build/bench/bench_nmpc --benchmark_counters_tabular=true
 #include <benchmark/benchmark.h>
@@ -121,16 +122,13 @@ BENCHMARK(BM_RtiPhase)
     ->Iterations(1000)
     ->Unit(benchmark::kMicrosecond);
 
-/// The whole controller step during recoveries from 180 deg (governor engaged, then released).
-void BM_ControllerUpdate(benchmark::State& state) {
-  nmpc::NmpcControllerSettings s;
-  s.rti.qp_solver = kSolvers[state.range(0)];
-  nmpc::NmpcAttitudeController c(firefly(), s);
+/// Times every update() of `c` through repeated recoveries (200 steps each) from `start` on the
+/// prediction model; returns how many commands were the recovery law's.
+int timeRecoveries(benchmark::State& state, nmpc::NmpcAttitudeController& c, const Vec12& start) {
   AttitudeTarget target;
   target.thrust_N = firefly().mass() * kGravity;
-  const Vec12 start = packAttitude(so3::exp(Vec3(M_PI, 0.0, 0.0)), Vec3::Zero());
   Vec12 x = start;
-  int step = 0;
+  int step = 0, law_steps = 0;
   std::vector<double> samples;
   samples.reserve(static_cast<std::size_t>(state.max_iterations));
   for (auto _ : state) {
@@ -146,11 +144,21 @@ void BM_ControllerUpdate(benchmark::State& state) {
     const RotorCommand cmd = c.update(e, target);
     const double d = threadCpuSeconds() - t0;
     c.ocp().dynamics(x, cmd.thrust_N, &x);
+    law_steps += cmd.recovery_law ? 1 : 0;
     ++step;
     state.SetIterationTime(d);
     samples.push_back(d);
   }
   report(state, &samples);
+  return law_steps;
+}
+
+/// The whole controller step during recoveries from 180 deg (governor engaged, then released).
+void BM_ControllerUpdate(benchmark::State& state) {
+  nmpc::NmpcControllerSettings s;
+  s.rti.qp_solver = kSolvers[state.range(0)];
+  nmpc::NmpcAttitudeController c(firefly(), s);
+  timeRecoveries(state, c, packAttitude(so3::exp(Vec3(M_PI, 0.0, 0.0)), Vec3::Zero()));
   state.SetLabel(std::string("update ") + kSolvers[state.range(0)] + " recovery180");
 }
 
@@ -160,6 +168,61 @@ BENCHMARK(BM_ControllerUpdate)
     ->UseManualTime()
     ->Iterations(1000)
     ->Unit(benchmark::kMicrosecond);
+
+/// The whole controller step through repeated recoveries from sweep case 206's start (104 deg,
+/// spinning at 3.7 rad/s): the spin target, the recovery law's choice spread over four steps
+/// (six rollouts each), its commands, then the NMPC again.
+void BM_ControllerUpdateRecoveryLaw(benchmark::State& state) {
+  nmpc::NmpcAttitudeController c(firefly());
+  const Mat3 R0 = Eigen::Quaterniond(0.275307663, 0.7756731616, -0.1412942725, -0.5500661466)
+                      .normalized()
+                      .toRotationMatrix();
+  state.counters["law_steps"] = timeRecoveries(state, c, packAttitude(R0, Vec3(-9.204, 11.176, -3.714)));
+  state.SetLabel("update condensing recovery-law spin (case 206)");
+}
+BENCHMARK(BM_ControllerUpdateRecoveryLaw)
+    ->UseManualTime()
+    ->Iterations(1000)
+    ->Unit(benchmark::kMicrosecond);
+
+/// The recovery law's whole choice (nmpc/recovery_law.hpp) in one call, as RecoveryLaw::choose
+/// makes it (the controller spreads it over four steps): the 24 rollouts of up to 2 s from sweep
+/// case 206's start (104 deg, (-9.2, 11.2, -3.7) rad/s), each stopped once
+/// it loses more than the best so far or than the trusted 4.5 m; and one command of the law.
+void BM_RecoveryLawChoose(benchmark::State& state) {
+  nmpc::RecoveryLaw law(firefly(), {});
+  const Mat3 R = Eigen::Quaterniond(0.275307663, 0.7756731616, -0.1412942725, -0.5500661466)
+                     .normalized()
+                     .toRotationMatrix();
+  const Vec3 w(-9.204, 11.176, -3.714);
+  const RotorVec f = RotorVec::Constant(firefly().rotorCount(), firefly().hoverThrustPerRotor());
+  std::vector<double> samples;
+  samples.reserve(static_cast<std::size_t>(state.max_iterations));
+  for (auto _ : state) {
+    const double t0 = threadCpuSeconds();
+    const nmpc::RecoveryPrediction p = law.choose(R, w, 0.0, f, 4.5);
+    const double d = threadCpuSeconds() - t0;
+    benchmark::DoNotOptimize(p);
+    state.SetIterationTime(d);
+    samples.push_back(d);
+  }
+  report(state, &samples);
+  state.SetLabel("recovery law: choose (24 rollouts)");
+}
+BENCHMARK(BM_RecoveryLawChoose)->UseManualTime()->Iterations(200)->Unit(benchmark::kMicrosecond);
+
+void BM_RecoveryLawCommand(benchmark::State& state) {
+  nmpc::RecoveryLaw law(firefly(), {});
+  const Mat3 R = so3::exp(Vec3(2.0, 0.5, 0.1));
+  const Vec3 w(-9.204, 11.176, -3.714);
+  int l = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(law.command(l, R, w, -1.0));
+    l = (l + 1) % law.familySize();
+  }
+  state.SetLabel("recovery law: one command");
+}
+BENCHMARK(BM_RecoveryLawCommand)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

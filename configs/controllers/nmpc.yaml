@@ -241,6 +241,30 @@ governor:
     exit_angle_deg: 20.0
     step_deg: 75.0
 
+# The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target first takes
+# over, 24 simple feedback laws on the rigid body are rolled out on the model; the one that
+# loses the least altitude is flown instead of the NMPC if its rollout levels (tilt under
+# exit_tilt_deg, no longer sinking) within rollout_s having lost at most max_predicted_loss_m.
+# Below exit_tilt_deg the NMPC and its governor take over again. Tilted beyond 90 deg and
+# spinning at 3-6 rad/s about b3 the NMPC's 50 ms horizon brakes the roll/pitch turn the best
+# recoveries keep (sweep case 206: 5.60 m lost from a 30 m hover, 2.69 m with the law); on most
+# spins the NMPC is better, hence the rollout's guard.
+recovery_law:
+  enabled: true
+  max_predicted_loss_m: 4.5
+  # Faster spins keep the spin target: the law levels them with the collective the sink asks
+  # for while b3 is still far from up, and throws the vehicle 18-29 m sideways.
+  max_spin_rad_s: 6.0
+  # Only with b3 well below the horizon, where the thrust pushes the vehicle down: chosen above
+  # it the law lost 25 m more altitude than the NMPC over 119 sweep cases, chosen at 90-100 deg
+  # 15.5 m more over 87, beyond 100 deg 11.6 m less over 101.
+  min_tilt_deg: 100.0
+  exit_tilt_deg: 20.0
+  rollout_s: 2.0
+  rollout_step_s: 0.005
+  # Rollouts per control step while choosing (the NMPC flies meanwhile): 24 laws in 4 steps.
+  laws_per_step: 6
+
 # 0: measured from the state estimates' time stamps.
 control_period_s: 0.0
 # A measured attitude this far from the prepared prediction is re-planned before the feedback

@@ -32,7 +32,7 @@ std::vector<std::string> logColumns(int rotor_count) {
   for (int i = 0; i < rotor_count; ++i) c.push_back("thrust_" + std::to_string(i) + "_N");
   for (const char* s :
        {"status", "command_valid", "compute_time_us", "qp_iterations", "objective", "max_slack",
-        "governed", "spin_target"}) {
+        "governed", "spin_target", "recovery_law"}) {
     c.push_back(s);
   }
   return c;
@@ -107,6 +107,7 @@ void writeLogCsv(const RunLog& log, std::ostream& out) {
     w.num(r.max_slack);
     w.num(r.governed ? 1.0 : 0.0);
     w.num(r.spin_target ? 1.0 : 0.0);
+    w.num(r.recovery_law ? 1.0 : 0.0);
     w.end();
   }
 }

@@ -217,6 +217,27 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
   });
 }
 
+void readRecoveryLaw(const Reader& rd, const YAML::Node& n, nmpc::RecoveryLawSettings* s) {
+  const std::string path = "recovery_law";
+  rd.checkMap(n, path,
+              {"enabled", "max_predicted_loss_m", "max_spin_rad_s", "min_tilt_deg", "exit_tilt_deg",
+               "rollout_s", "rollout_step_s", "laws_per_step"});
+  ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
+  ifPresent(n, path, "max_predicted_loss_m",
+            [&](auto& v, auto& f) { s->max_predicted_loss_m = rd.number(v, f); });
+  ifPresent(n, path, "max_spin_rad_s",
+            [&](auto& v, auto& f) { s->max_spin_rad_s = rd.number(v, f); });
+  ifPresent(n, path, "min_tilt_deg",
+            [&](auto& v, auto& f) { s->min_tilt_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "exit_tilt_deg",
+            [&](auto& v, auto& f) { s->exit_tilt_rad = rd.number(v, f) * kDeg; });
+  ifPresent(n, path, "rollout_s", [&](auto& v, auto& f) { s->rollout_s = rd.number(v, f); });
+  ifPresent(n, path, "laws_per_step",
+            [&](auto& v, auto& f) { s->laws_per_step = rd.integer(v, f); });
+  ifPresent(n, path, "rollout_step_s",
+            [&](auto& v, auto& f) { s->rollout_step_s = rd.number(v, f); });
+}
+
 }  // namespace
 
 nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
@@ -225,10 +246,13 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
   const YAML::Node root = detail::loadYaml(yaml_text, source_name);
   nmpc::NmpcControllerSettings s;
   if (root.IsNull()) return s;  // an empty document: all defaults
-  rd.checkMap(root, "", {"ocp", "rti", "governor", "control_period_s", "replan_angle_deg"});
+  rd.checkMap(root, "",
+              {"ocp", "rti", "governor", "recovery_law", "control_period_s", "replan_angle_deg"});
   ifPresent(root, "", "ocp", [&](auto& v, auto&) { readOcp(rd, v, &s.ocp); });
   ifPresent(root, "", "rti", [&](auto& v, auto&) { readRti(rd, v, &s.rti); });
   ifPresent(root, "", "governor", [&](auto& v, auto&) { readGovernor(rd, v, &s.governor); });
+  ifPresent(root, "", "recovery_law",
+            [&](auto& v, auto&) { readRecoveryLaw(rd, v, &s.recovery_law); });
   ifPresent(root, "", "control_period_s",
             [&](auto& v, auto& f) { s.control_period_s = rd.number(v, f); });
   ifPresent(root, "", "replan_angle_deg",
@@ -251,6 +275,8 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"spin.step_rad", "spin.step_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
+                            {"recovery_law.exit_tilt_rad", "recovery_law.exit_tilt_deg"},
+                            {"recovery_law.min_tilt_rad", "recovery_law.min_tilt_deg"},
                             {"replan_angle_rad", "replan_angle_deg"}});
   }
   return s;

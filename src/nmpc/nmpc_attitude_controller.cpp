@@ -58,6 +58,8 @@ std::string validate(const NmpcControllerSettings& s) {
   if (!e.empty()) return "rti." + e;
   e = validate(s.governor);
   if (!e.empty()) return "governor." + e;
+  e = validate(s.recovery_law);
+  if (!e.empty()) return e;
   if (!(std::isfinite(s.control_period_s) && s.control_period_s >= 0.0)) {
     std::ostringstream o;
     o << "control_period_s must be >= 0 (0 = one shooting interval), got " << s.control_period_s;
@@ -83,7 +85,9 @@ NmpcAttitudeController::NmpcAttitudeController(const Vehicle& vehicle,
       f_min_(vehicle.fMin()),
       f_max_(vehicle.fMax()),
       u_(RotorVec::Zero(vehicle.rotorCount())),
-      allocator_(vehicle) {
+      allocator_(vehicle),
+      recovery_(vehicle, s.recovery_law),
+      last_command_(RotorVec::Constant(vehicle.rotorCount(), vehicle.hoverThrustPerRotor())) {
   last_target_.thrust_N = vehicle.mass() * kGravity;
   roll_axis_ = vehicle.inertia()(0, 0) <= vehicle.inertia()(1, 1) ? 0 : 1;
   updateBounds();
@@ -276,6 +280,8 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
 
   RotorCommand cmd;
   cmd.thrust_N = u_;
+  flyRecoveryLaw(est, flew_governed, flew_spin_target, &cmd);
+  last_command_ = cmd.thrust_N;
   cmd.status = info_.target_rejected || info_.references_rejected ? ControlStatus::kInvalidInput
                                                                   : info_.rti.status;
   cmd.qp_iterations = info_.rti.qp_iterations;
@@ -287,9 +293,69 @@ RotorCommand NmpcAttitudeController::update(const StateEstimate& est,
   return cmd;
 }
 
+void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool governed,
+                                            bool spin_target, RotorCommand* cmd) {
+  const RecoveryLawSettings& rs = settings_.recovery_law;
+  const bool usable = est.R_WB.allFinite() && est.omega_B.allFinite() && est.v_W.allFinite() &&
+                      est.p_W.allFinite() && so3::isRotation(est.R_WB, 1e-3);
+  bool all_work = true;
+  for (int i = 0; i < vehicle_->rotorCount(); ++i) all_work &= !failed_[static_cast<std::size_t>(i)];
+  if (!governed) {
+    recovery_phase_ = RecoveryPhase::kIdle;
+  } else if (recovery_phase_ == RecoveryPhase::kIdle && rs.enabled && spin_target && usable &&
+             all_work && std::abs(est.omega_B.z()) <= rs.max_spin_rad_s &&
+             est.R_WB(2, 2) < std::cos(rs.min_tilt_rad)) {
+    // Once per engagement, when the spin target applies to a spin the NMPC is weak at: a law is
+    // worth flying only if its rollout recovers within the trusted loss; meanwhile, and
+    // otherwise, the NMPC flies.
+    recovery_phase_ = RecoveryPhase::kChoosing;
+    recovery_next_ = 0;
+    recovery_z0_ = est.p_W.z();
+    recovery_prediction_ = RecoveryPrediction{};
+  }
+  if (recovery_phase_ == RecoveryPhase::kChoosing) {
+    if (!usable || !all_work) {
+      recovery_phase_ = RecoveryPhase::kDone;
+    } else {
+      // The rollouts spread over steps (laws_per_step each), so no step takes the whole family's
+      // time. Each is rolled out from that step's state, its loss counted from where the choice
+      // began; a rollout stops once it has lost more than the best so far or the trusted loss.
+      const double lost = std::max(0.0, recovery_z0_ - est.p_W.z());
+      const int end = std::min(recovery_.familySize(), recovery_next_ + rs.laws_per_step);
+      for (; recovery_next_ < end; ++recovery_next_) {
+        const double bound = (recovery_prediction_.law >= 0
+                                  ? std::min(rs.max_predicted_loss_m, recovery_prediction_.loss_m)
+                                  : rs.max_predicted_loss_m) -
+                             lost;
+        if (!(bound > 0.0)) break;
+        RecoveryPrediction p = recovery_.predict(recovery_next_, est.R_WB, est.omega_B,
+                                                 est.v_W.z(), last_command_, bound);
+        if (p.law < 0) continue;
+        p.loss_m += lost;
+        if (recovery_prediction_.law < 0 || p.loss_m < recovery_prediction_.loss_m)
+          recovery_prediction_ = p;
+      }
+      if (recovery_next_ >= recovery_.familySize() || recovery_next_ < end) {
+        recovery_phase_ = recovery_prediction_.law >= 0 ? RecoveryPhase::kFlying
+                                                        : RecoveryPhase::kDone;
+      }
+    }
+  }
+  if (recovery_phase_ == RecoveryPhase::kFlying &&
+      (!usable || !all_work || est.R_WB(2, 2) >= std::cos(rs.exit_tilt_rad)))
+    recovery_phase_ = RecoveryPhase::kDone;  // near level (or no longer trusted): the NMPC goes on
+  const bool flying = recovery_phase_ == RecoveryPhase::kFlying;
+  info_.recovery_law = flying ? recovery_prediction_.law : -1;
+  info_.recovery_prediction = recovery_prediction_;
+  if (!flying) return;
+  cmd->thrust_N = recovery_.command(recovery_prediction_.law, est.R_WB, est.omega_B, est.v_W.z());
+  cmd->recovery_law = true;
+}
+
 void NmpcAttitudeController::notifyRotorFailure(int rotor) {
   if (rotor < 0 || rotor >= vehicle_->rotorCount()) return;
   failed_[static_cast<std::size_t>(rotor)] = true;
+  if (recovery_phase_ != RecoveryPhase::kIdle) recovery_phase_ = RecoveryPhase::kDone;
   updateBounds();
   if (solver_.initialized()) {
     // Re-prepare at once so the very next command already respects the new bounds.
@@ -304,6 +370,9 @@ void NmpcAttitudeController::reset() {
   updateBounds();
   governor_.reset();
   solver_.reset();
+  recovery_phase_ = RecoveryPhase::kIdle;
+  recovery_prediction_ = RecoveryPrediction{};
+  last_command_ = RotorVec::Constant(vehicle_->rotorCount(), vehicle_->hoverThrustPerRotor());
   have_target_ = false;
   have_last_t_ = false;
   info_ = NmpcStepInfo{};

@@ -126,6 +126,7 @@ RunResult runScenario(const Scenario& scenario, const Vehicle& model, Controller
     row.max_slack = cmd.max_slack;
     row.governed = cmd.governed;
     row.spin_target = cmd.spin_target;
+    row.recovery_law = cmd.recovery_law;
 
     if (crashedState(s) && (options.stop_on_crash || !s.p_W.allFinite())) {
       result.stopped_early = k < updates;

@@ -54,7 +54,7 @@ TEST_F(Cli, RunWritesLogAndMetrics) {
   for (const char* col : {"t_s", "p_x_m", "v_z_m_s", "q_w", "R_WB_22", "omega_x_rad_s", "p_ref_x_m",
                           "yaw_ref_rad", "R_d_00", "thrust_cmd_0_N", "thrust_5_N", "compute_time_us",
                           "qp_iterations", "objective", "max_slack", "governed", "spin_target",
-                          "status"}) {
+                          "recovery_law", "status"}) {
     EXPECT_NE(header.find(col), std::string::npos) << col;
   }
   int rows = 0;

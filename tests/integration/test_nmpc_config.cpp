@@ -99,6 +99,15 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(u.min_rate_rad_s, v.min_rate_rad_s));
   EXPECT_TRUE(near(u.exit_angle_rad, v.exit_angle_rad));
   EXPECT_TRUE(near(u.step_rad, v.step_rad));
+  const nmpc::RecoveryLawSettings &rl = a.recovery_law, &rm = b.recovery_law;
+  EXPECT_EQ(rl.enabled, rm.enabled);
+  EXPECT_TRUE(near(rl.max_predicted_loss_m, rm.max_predicted_loss_m));
+  EXPECT_TRUE(near(rl.max_spin_rad_s, rm.max_spin_rad_s));
+  EXPECT_TRUE(near(rl.min_tilt_rad, rm.min_tilt_rad));
+  EXPECT_TRUE(near(rl.exit_tilt_rad, rm.exit_tilt_rad));
+  EXPECT_TRUE(near(rl.rollout_s, rm.rollout_s));
+  EXPECT_TRUE(near(rl.rollout_step_s, rm.rollout_step_s));
+  EXPECT_EQ(rl.laws_per_step, rm.laws_per_step);
   EXPECT_TRUE(near(a.control_period_s, b.control_period_s));
   EXPECT_TRUE(near(a.replan_angle_rad, b.replan_angle_rad));
 }
@@ -142,6 +151,10 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
                        deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
                        braking_lead_s: 0.02, collective_lead_s: 0.03, input_weight_factor: 6},
            spin: {enabled: false, min_rate_rad_s: 5, exit_angle_deg: 25, step_deg: 45}}
+recovery_law: {enabled: false, max_predicted_loss_m: 3, max_spin_rad_s: 8, min_tilt_deg: 100,
+               exit_tilt_deg: 30,
+               rollout_s: 1.5,
+               rollout_step_s: 0.01, laws_per_step: 3}
 control_period_s: 0.01
 replan_angle_deg: 45
 )",
@@ -188,6 +201,14 @@ replan_angle_deg: 45
   EXPECT_EQ(sp.min_rate_rad_s, 5.0);
   EXPECT_NEAR(sp.exit_angle_rad, 25 * M_PI / 180, 1e-12);
   EXPECT_NEAR(sp.step_rad, 45 * M_PI / 180, 1e-12);
+  EXPECT_FALSE(s.recovery_law.enabled);
+  EXPECT_EQ(s.recovery_law.max_predicted_loss_m, 3.0);
+  EXPECT_EQ(s.recovery_law.max_spin_rad_s, 8.0);
+  EXPECT_NEAR(s.recovery_law.min_tilt_rad, 100 * M_PI / 180, 1e-12);
+  EXPECT_NEAR(s.recovery_law.exit_tilt_rad, 30 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.recovery_law.rollout_s, 1.5);
+  EXPECT_EQ(s.recovery_law.rollout_step_s, 0.01);
+  EXPECT_EQ(s.recovery_law.laws_per_step, 3);
   EXPECT_EQ(s.control_period_s, 0.01);
   EXPECT_NEAR(s.replan_angle_rad, M_PI / 4, 1e-12);
 }
@@ -237,6 +258,14 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("governor.spin.min_rate_rad_s: must be positive"), std::string::npos) << e;
   e = errorOf("governor:\n  spin: {exit_angle_deg: -1}\n");
   EXPECT_NE(e.find("governor.spin.exit_angle_deg"), std::string::npos) << e;
+  e = errorOf("recovery_law:\n  exit_tilt_deg: 95\n");
+  EXPECT_NE(e.find("test.yaml:2: recovery_law.exit_tilt_deg: must be in (0, pi/2)"),
+            std::string::npos) << e;
+  e = errorOf("recovery_law: {max_predicted_loss_m: -2}\n");
+  EXPECT_NE(e.find("recovery_law.max_predicted_loss_m: must be >= 0, got -2"), std::string::npos)
+      << e;
+  e = errorOf("recovery_law: {rollout: 2}\n");
+  EXPECT_NE(e.find("recovery_law.rollout: unknown key"), std::string::npos) << e;
   e = errorOf("governor:\n  spin: [1, 2]\n");
   EXPECT_NE(e.find("expected a map of keys"), std::string::npos) << e;
   e = errorOf("governor:\n  saving_boost_band_deg: 200\n");

@@ -119,9 +119,9 @@ struct OneCase {
   SweepCase initial;
   SweepCaseResult result;
 };
-OneCase flySweepCase(Controller& c, int i) {
+OneCase flySweepCase(Controller& c, int i, int random_cases = 100) {
   AttitudeSweepSettings s;
-  s.random_cases = 100;
+  s.random_cases = random_cases;
   const std::vector<SweepCase> cases =
       attitudeSweepCases(s, firefly().params().omega_max_rad_s, 1);
   c.reset();
@@ -159,6 +159,27 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
     EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
     EXPECT_LT(k.result.metrics.altitude_loss_m, 3.6) << "case " << i;
   }
+}
+
+// Tilted beyond 90 deg and spinning at 3.7-5.6 rad/s about b3 (cases 206, 429 and 437 of the
+// default 1003-case sweep), the NMPC under the spin target brakes the roll/pitch turn and
+// crashed from 5 m (5.60, 5.03 and 6.47 m lost from a 30 m hover); a recovery law whose rollout
+// recovers within 4.5 m flies instead (measured from 30 m: 2.69, 3.62 and 3.37 m).
+TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
+  auto c = makeController("nmpc", firefly());
+  for (const int i : {206, 429, 437}) {
+    const OneCase k = flySweepCase(*c, i, 1000);
+    EXPECT_LT(k.initial.R_WB(2, 2), -0.2) << "case " << i << " no longer starts beyond 90 deg";
+    EXPECT_GT(std::abs(k.initial.omega_B.z()), 3.0) << "case " << i;
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_LT(k.result.metrics.altitude_loss_m, 4.2) << "case " << i;
+  }
+  // The law is what brings case 206 home.
+  ControllerConfig off;
+  off.nmpc = nmpc::NmpcControllerSettings{};
+  off.nmpc->recovery_law.enabled = false;
+  auto without = makeController("nmpc", firefly(), off);
+  EXPECT_FALSE(flySweepCase(*without, 206, 1000).result.success);
 }
 
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103

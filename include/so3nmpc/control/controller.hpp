@@ -48,6 +48,9 @@ struct RotorCommand {
   /// ... and that reference was the governor's spin target (a fast spin about b3: one attitude
   /// target with heading and yaw rate free) rather than its path.
   bool spin_target = false;
+  /// The thrusts are a recovery law's (the NMPC's recovery from a spin, nmpc/recovery_law.hpp),
+  /// not the optimiser's.
+  bool recovery_law = false;
   AttitudeTarget target;                     ///< what the attitude loop was asked for
 };
 

@@ -24,6 +24,7 @@
 #include "so3nmpc/control/cascade.hpp"
 #include "so3nmpc/control/wrench_allocation.hpp"
 #include "so3nmpc/model/vehicle.hpp"
+#include "so3nmpc/nmpc/recovery_law.hpp"
 #include "so3nmpc/nmpc/reference_governor.hpp"
 #include "so3nmpc/nmpc/rti_solver.hpp"
 #include "so3nmpc/ocp/attitude_ocp.hpp"
@@ -34,6 +35,9 @@ struct NmpcControllerSettings {
   ocp::OcpSettings ocp;
   RtiSettings rti;
   GovernorSettings governor;
+  /// Flown instead of the NMPC's command when the spin target takes over and a law's rollout
+  /// recovers within max_predicted_loss_m (nmpc/recovery_law.hpp); every rotor must work.
+  RecoveryLawSettings recovery_law;
   /// Time between update() calls [s]. The previous solution is shifted by
   /// round(period / interval) intervals (at least one). 0 = measure it from consecutive
   /// StateEstimate::t_s (one interval until two increasing times have been seen).
@@ -61,6 +65,11 @@ struct NmpcStepInfo {
   bool governor_engaged = false;
   /// ... with the spin target (GovernorSettings::spin) instead of its path.
   bool spin_target = false;
+  /// The returned command is the recovery law's (recovery_law: its index in the family), not
+  /// the NMPC's; recovery_prediction is the best rollout so far (the chosen one while flying),
+  /// its loss counted from the altitude where the choice began.
+  int recovery_law = -1;
+  RecoveryPrediction recovery_prediction;
   /// This step's measurement was replan_angle_rad or more off the prediction: re-planned first.
   bool replanned = false;
   bool target_rejected = false;  ///< the target was unusable; the last good one was used
@@ -95,6 +104,10 @@ class NmpcAttitudeController final : public AttitudeController {
   /// time, planned from the anchor state (R, omega).
   void setReferences(const AttitudeTarget& t, double tau, const Mat3& R, const Vec3& omega);
   void updateBounds();
+  /// Chooses, flies or ends the recovery law (see NmpcControllerSettings::recovery_law),
+  /// replacing cmd's thrusts while one flies.
+  void flyRecoveryLaw(const StateEstimate& est, bool governed, bool spin_target,
+                      RotorCommand* cmd);
   /// U_ss for node k of a governed plan: the prioritised allocation of |T_d| and the moment
   /// J alpha + omega x J omega of the path, inside the bounds.
   void feedForwardThrusts(int k, double thrust_N, RotorVec* u_ss);
@@ -118,6 +131,15 @@ class NmpcAttitudeController final : public AttitudeController {
   RotorVec u_;
   /// Allocation of the governed path's wrench; failed rotors and their opposites get [0, 0].
   WrenchAllocator allocator_;
+  RecoveryLaw recovery_;
+  /// Per governor engagement: idle, then (at most once) choosing over a few steps, flying the
+  /// chosen law, done.
+  enum class RecoveryPhase { kIdle, kChoosing, kFlying, kDone };
+  RecoveryPhase recovery_phase_ = RecoveryPhase::kIdle;
+  int recovery_next_ = 0;        ///< the next law to roll out while choosing
+  double recovery_z0_ = 0.0;     ///< altitude when the choice began [m]
+  RecoveryPrediction recovery_prediction_;  ///< the best so far; the chosen one once flying
+  RotorVec last_command_;        ///< the rotors' best guess at the next rollout's start
 };
 
 /// Creates the controller (convenience for factories).

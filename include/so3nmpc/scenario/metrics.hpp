@@ -40,6 +40,7 @@ struct LogRow {
   double max_slack = 0.0;
   bool governed = false;
   bool spin_target = false;
+  bool recovery_law = false;  ///< the NMPC flew its recovery law (nmpc/recovery_law.hpp)
 };
 
 struct RunLog {

@@ -266,11 +266,87 @@ TEST(NmpcAttitudeController, SpinTargetNodesAskForTheTargetWithoutMoments) {
   EXPECT_GT(p0.R_d(2, 2), attitudeOf(x)(2, 2) + 0.5);
 }
 
+// Sweep case 206 of the 1003-case sweep: 104 deg from up, spinning at 3.7 rad/s about b3.
+Mat3 case206() {
+  return Eigen::Quaterniond(0.275307663, 0.7756731616, -0.1412942725, -0.5500661466)
+      .normalized()
+      .toRotationMatrix();
+}
+const Vec3 kCase206Rate(-9.204, 11.176, -3.714);
+
+// The recovery law (nmpc/recovery_law.hpp): from case 206's start the spin target applies and a
+// law's rollout recovers within the trusted loss, so that law's command is flown until b3 is
+// within exit_tilt_rad of up, and not again in that engagement; not with the law disabled, not
+// for a spin faster than max_spin_rad_s, not with a rotor failed.
+TEST(NmpcAttitudeController, TheRecoveryLawFliesWhatItsRolloutRecovers) {
+  NmpcAttitudeController c(firefly());
+  Vec12 x = packAttitude(case206(), kCase206Rate);
+  RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  ASSERT_TRUE(cmd.spin_target);
+  // The 24 rollouts take 4 steps of 6 (laws_per_step), the NMPC flying meanwhile.
+  const int choosing = (24 + c.settings().recovery_law.laws_per_step - 1) /
+                       c.settings().recovery_law.laws_per_step;
+  for (int i = 1; i < choosing; ++i) {
+    EXPECT_FALSE(cmd.recovery_law) << "step " << i;
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+    cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+  }
+  EXPECT_TRUE(cmd.recovery_law);
+  ASSERT_GE(c.lastStep().recovery_law, 0);
+  EXPECT_LE(c.lastStep().recovery_prediction.loss_m, c.settings().recovery_law.max_predicted_loss_m);
+  EXPECT_TRUE(inBounds(cmd.thrust_N, firefly().fMin(), firefly().fMax()));
+  int law_steps = 0, after = 0;
+  bool ended = false;
+  const double cos_exit = std::cos(c.settings().recovery_law.exit_tilt_rad);
+  for (int i = 0; i < 300; ++i) {
+    c.ocp().dynamics(x, cmd.thrust_N, &x);
+    const double cz = attitudeOf(x)(2, 2);
+    cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
+    if (cmd.recovery_law) {
+      ++law_steps;
+      EXPECT_FALSE(ended) << "step " << i << ": the law came back";
+      EXPECT_LT(cz, cos_exit) << "step " << i << ": flown below the exit tilt";
+    } else {
+      ended = true;
+      ++after;
+    }
+  }
+  EXPECT_GT(law_steps, 20);
+  EXPECT_TRUE(ended);
+  // It got b3 up (attitude only: the law's collective does not matter here).
+  EXPECT_GT(attitudeOf(x)(2, 2), cos_exit);
+
+  // Never: disabled, spinning faster than max_spin_rad_s, a rotor failed. (Held at the start
+  // for the few steps the choice would take.)
+  const auto flown = [&](NmpcAttitudeController& k, const Vec3& w) {
+    bool any = false;
+    for (int i = 0; i < choosing + 2; ++i) any |= k.update(estimate(case206(), w), target()).recovery_law;
+    return any;
+  };
+  NmpcControllerSettings s;
+  s.recovery_law.enabled = false;
+  NmpcAttitudeController off(firefly(), s);
+  EXPECT_FALSE(flown(off, kCase206Rate));
+  NmpcAttitudeController fast(firefly());
+  EXPECT_TRUE(fast.update(estimate(case206(), Vec3(-9.204, 11.176, -9.0)), target()).spin_target);
+  EXPECT_FALSE(flown(fast, Vec3(-9.204, 11.176, -9.0)));
+  NmpcAttitudeController failed(firefly());
+  failed.notifyRotorFailure(2);
+  EXPECT_FALSE(flown(failed, kCase206Rate));
+  NmpcAttitudeController held(firefly());
+  EXPECT_TRUE(flown(held, kCase206Rate));
+  s = NmpcControllerSettings{};
+  s.recovery_law.max_predicted_loss_m = -1.0;
+  EXPECT_NE(validate(s).find("recovery_law.max_predicted_loss_m"), std::string::npos);
+}
+
 TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
   NmpcAttitudeController c(firefly());
   Vec12 x = packAttitude(so3::exp(Vec3(2.8, 0.3, 0.0)), Vec3::Zero());  // governor engaged
   RotorCommand cmd = c.update(estimate(attitudeOf(x)), target());
   StateEstimate bad = estimate(Mat3::Zero());
+  NmpcAttitudeController r(firefly());
+  r.update(estimate(Mat3::Identity()), target());
   so3nmpc::testing::AllocationGuard guard;
   for (int i = 0; i < 100; ++i) {
     cmd = c.update(i == 50 ? bad : estimate(attitudeOf(x), rateOf(x)), target());
@@ -285,6 +361,16 @@ TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
     spin_steps += c.lastStep().spin_target ? 1 : 0;
   }
   EXPECT_GT(spin_steps, 0);
+  // A jump from hover into a moderate spin the recovery law flies: its choice (the rollouts)
+  // and its commands.
+  Vec12 y = packAttitude(case206(), kCase206Rate);
+  int law_steps = 0;
+  for (int i = 0; i < 20; ++i) {
+    cmd = r.update(estimate(attitudeOf(y), rateOf(y)), target());
+    r.ocp().dynamics(y, cmd.thrust_N, &y);
+    law_steps += cmd.recovery_law ? 1 : 0;
+  }
+  EXPECT_GT(law_steps, 0);
   c.notifyRotorFailure(1);
   for (int i = 0; i < 10; ++i) cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   const std::size_t n = guard.count();

@@ -1,0 +1,129 @@
+#pragma once
+// A recovery law for the spins the NMPC's 50 ms horizon cannot plan: a family of simple
+// feedback laws on the rigid body, each rolled out on the model over a couple of seconds when
+// the governor's spin target takes over, the one that loses the least altitude flown directly
+// if its rollout recovers within a trusted loss; the NMPC takes over again near level.
+//
+// Why. Tilted beyond 90 deg and spinning at 3-6 rad/s about b3, the least-loss recoveries
+// (tools/recovery_floor.py) keep their roll/pitch rate and let the gyroscopic coupling brake the
+// spin, where the NMPC under the spin target brakes the roll/pitch turn and stalls at 120-150
+// deg: sweep case 206 (104 deg, (-9.2, 11.2, -3.7) rad/s) loses 5.60 m from a 30 m hover, its
+// best law 2.93 m. The law alone is worse on most spins (the 1003-case sweep with one fixed law
+// brings 641-717 cases home, 886 with the spin target), and its loss can be predicted (the
+// rollout) while the NMPC's cannot, so a law is flown only when its rollout says it recovers
+// within max_predicted_loss_m.
+//
+// Each law (gains k_p, rate fraction c, k_d, k_v, yaw weight w_y, gyroscopic cancellation), with
+// u = R^T e3 the world's up in the body frame and theta = angle(u, e3):
+//   omega_des = a min(k_p theta, sqrt(2 c alpha_max theta) [, c alpha_max / |omega_z|]),
+//     a = (e3 x u) / |e3 x u|: a rate that turns b3 up with a bang-bang bound, slower while
+//     spinning if the gyroscopic term is cancelled (so the turn is one the rotors can hold);
+//   M = J (k_d (omega_des - omega) - omega x omega_des) + omega x J omega   (cancelled), or
+//   M = k_d J (omega_des - omega)   (momentum damping: the gyroscopic terms are left to act),
+//     each component clipped to what the rotors give about that axis;
+//   T = min(m (g - k_v v_z) / u_z, n f_max) with u_z > 0.2, else none (thrust pointing down
+//     pushes the vehicle down);
+//   rotor thrusts: box-bounded weighted least squares of [T; M] with weights
+//     (1 or 0.05 when T = 0, 20, 20, w_y) on the raw residuals [N, N m].
+#include <limits>
+#include <vector>
+
+#include "so3nmpc/control/wrench_allocation.hpp"
+#include "so3nmpc/core/types.hpp"
+#include "so3nmpc/model/vehicle.hpp"
+
+namespace so3nmpc::nmpc {
+
+struct RecoveryLawGains {
+  double kp_per_s = 4.0;
+  double rate_fraction = 0.3;  ///< c: share of alpha_max in the rate's braking bound
+  double kd_per_s = 15.0;
+  double kv_per_s = 8.0;
+  double yaw_weight = 1.0;     ///< w_y
+  bool cancel_gyroscopic = true;
+};
+
+struct RecoveryLawSettings {
+  bool enabled = true;
+  /// A law is flown only if its rollout levels (tilt under exit_tilt_rad, no longer sinking)
+  /// within rollout_s having lost at most this much altitude [m].
+  double max_predicted_loss_m = 4.5;
+  /// ... and only for a spin about b3 of at most this [rad/s]. Faster, the NMPC's spin target
+  /// is kept: the law levels such spins with the collective the sink asks for while b3 is still
+  /// far from up, which throws the vehicle sideways (measured: ten 1003-case sweep starts
+  /// spinning at 11-16 rad/s, home with the spin target, thrown 18-29 m instead of 6-13 m and
+  /// not home within the window), and what the rollout predicts there is only the altitude.
+  double max_spin_rad_s = 6.0;
+  /// ... and only with b3 tilted more than this from up [rad]: well below the horizon, where the
+  /// thrust pushes the vehicle down and the NMPC's stall costs altitude. Measured against the
+  /// NMPC alone on the 1003-case sweep: chosen at any tilt, the law lost 25.1 m more altitude
+  /// in all over the 119 changed cases that start above the horizon; chosen beyond 90 deg,
+  /// 15.5 m more over the 87 chosen at 90-100 deg (mostly turning down through the horizon,
+  /// which the NMPC handles) and 11.6 m less over the 101 chosen beyond 100 deg.
+  double min_tilt_rad = 100.0 * M_PI / 180.0;
+  /// Below this tilt the NMPC (and its governor, which brakes the remaining spin) takes over.
+  double exit_tilt_rad = 20.0 * M_PI / 180.0;
+  double rollout_s = 2.0;
+  /// Command interval of the rollout [s] (held, as the control loop holds its commands); the
+  /// dynamics are integrated in substeps of at most 1 ms.
+  double rollout_step_s = 0.005;
+  /// The controller rolls out this many laws per control step while choosing (the family of 24
+  /// takes 4 steps, ~1 ms each; the NMPC flies meanwhile).
+  int laws_per_step = 6;
+  /// The candidate laws: empty = defaultRecoveryFamily().
+  std::vector<RecoveryLawGains> family;
+};
+
+/// The 24 laws: k_p in {4, 8}, c in {0.6, 0.3}, w_y in {1, 6, 30}, cancellation on and off,
+/// k_d = 15, k_v = 8 (the family tools/recovery_floor.py starts from, its two values of k_d and
+/// k_v narrowed to the ones that won).
+std::vector<RecoveryLawGains> defaultRecoveryFamily();
+
+/// Empty if usable, else a message naming the field and value.
+std::string validate(const RecoveryLawSettings& s);
+
+/// What a rollout predicts for one law.
+struct RecoveryPrediction {
+  int law = -1;                      ///< index into the family; -1: none recovers
+  double loss_m = 0.0;               ///< altitude lost before the lowest point
+  double time_s = 0.0;               ///< when it levelled and stopped sinking
+};
+
+class RecoveryLaw {
+ public:
+  /// Keeps a pointer to `vehicle`. Allocates everything; throws std::invalid_argument naming
+  /// the bad field of `s`.
+  RecoveryLaw(const Vehicle& vehicle, const RecoveryLawSettings& s);
+
+  const RecoveryLawSettings& settings() const { return settings_; }
+  int familySize() const { return static_cast<int>(family_.size()); }
+
+  /// Rotor thrusts of law `law` for attitude R, body rate omega, vertical speed v_z [m/s].
+  /// Finite and inside [f_min, f_max]; allocation-free.
+  RotorVec command(int law, const Mat3& R, const Vec3& omega_B, double v_z);
+
+  /// Rolls law `law` out from (R, omega, v_z) with the rotors at `f_now`: the loss and time if
+  /// it levels within rollout_s, else (or once it has lost more than give_up_loss_m) law = -1.
+  /// Allocation-free.
+  RecoveryPrediction predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,
+                             const RotorVec& f_now,
+                             double give_up_loss_m = std::numeric_limits<double>::infinity());
+  /// The family member that loses the least, among those losing at most give_up_loss_m
+  /// (law = -1 if none levels within rollout_s). Rollouts stop once they lose more than the
+  /// best so far.
+  RecoveryPrediction choose(const Mat3& R, const Vec3& omega_B, double v_z, const RotorVec& f_now,
+                            double give_up_loss_m = std::numeric_limits<double>::infinity());
+
+ private:
+  RotorVec commandFromUp(int law, const Vec3& up_B, const Vec3& omega_B, double v_z);
+
+  const Vehicle* vehicle_;
+  RecoveryLawSettings settings_;
+  std::vector<RecoveryLawGains> family_;
+  /// Per law: the allocators for thrust weight 1 and for 0.05 (no collective).
+  std::vector<WrenchAllocator> thrusting_, coasting_;
+  Vec3 M_max_ = Vec3::Zero();  ///< the largest moment about each body axis
+  double alpha_max_ = 0.0;     ///< roll/pitch angular acceleration scale [rad/s^2]
+};
+
+}  // namespace so3nmpc::nmpc

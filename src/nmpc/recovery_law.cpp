@@ -1,0 +1,225 @@
+#include "so3nmpc/nmpc/recovery_law.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+namespace so3nmpc::nmpc {
+
+namespace {
+
+bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
+
+// Raw-residual weights (w_T, 20, 20, w_y) in the allocator's terms: it weighs residuals
+// normalised by the largest magnitude s_k of each axis, so its weight is (w_k s_k)^2.
+AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
+  const AllocationMatrix& A = v.allocation();
+  const double f_max = v.params().f_max_N;
+  double s[4];
+  for (int k = 0; k < 4; ++k) {
+    double pos = 0.0, neg = 0.0;
+    for (int i = 0; i < v.rotorCount(); ++i) (A(k, i) > 0.0 ? pos : neg) += std::abs(A(k, i));
+    s[k] = f_max * std::max(pos, neg);
+  }
+  const double rp = 20.0 * std::max(s[1], s[2]);
+  AllocationWeights w;
+  w.thrust = std::pow(thrust_w * s[0], 2);
+  w.roll_pitch = rp * rp;
+  w.yaw = std::pow(yaw_w * s[3], 2);
+  // Relative to the smallest weight, as the allocator's default (1e-6 against yaw's 1).
+  w.regularization = 1e-6 * std::min({w.thrust, w.roll_pitch, w.yaw});
+  return w;
+}
+
+}  // namespace
+
+std::vector<RecoveryLawGains> defaultRecoveryFamily() {
+  std::vector<RecoveryLawGains> f;
+  // The law that won most often on the 1003-case sweep (k_p 4, c 0.6, w_y 1, cancelled) comes
+  // first, so the choice's bound on the rollouts is tight early.
+  for (double kp : {4.0, 8.0})
+    for (double c : {0.6, 0.3})
+      for (double wy : {1.0, 6.0, 30.0})
+        for (bool gyro : {true, false}) {
+          RecoveryLawGains g;
+          g.kp_per_s = kp;
+          g.rate_fraction = c;
+          g.yaw_weight = wy;
+          g.cancel_gyroscopic = gyro;
+          f.push_back(g);
+        }
+  return f;
+}
+
+std::string validate(const RecoveryLawSettings& s) {
+  std::ostringstream e;
+  const auto bad = [&](const char* field, double v, const char* want) {
+    e << "recovery_law." << field << " must be " << want << ", got " << v;
+    return e.str();
+  };
+  if (!(std::isfinite(s.max_predicted_loss_m) && s.max_predicted_loss_m >= 0.0))
+    return bad("max_predicted_loss_m", s.max_predicted_loss_m, ">= 0");
+  if (!(std::isfinite(s.max_spin_rad_s) && s.max_spin_rad_s >= 0.0))
+    return bad("max_spin_rad_s", s.max_spin_rad_s, ">= 0");
+  if (!(std::isfinite(s.min_tilt_rad) && s.min_tilt_rad >= 0.0 && s.min_tilt_rad <= M_PI))
+    return bad("min_tilt_rad", s.min_tilt_rad, "in [0, pi]");
+  if (!(std::isfinite(s.exit_tilt_rad) && s.exit_tilt_rad > 0.0 && s.exit_tilt_rad < M_PI / 2))
+    return bad("exit_tilt_rad", s.exit_tilt_rad, "in (0, pi/2)");
+  if (!(positiveFinite(s.rollout_s) && s.rollout_s <= 10.0))
+    return bad("rollout_s", s.rollout_s, "in (0, 10]");
+  if (!(positiveFinite(s.rollout_step_s) && s.rollout_step_s <= 0.05 &&
+        s.rollout_step_s <= s.rollout_s))
+    return bad("rollout_step_s", s.rollout_step_s, "in (0, min(0.05, rollout_s)]");
+  if (s.laws_per_step < 1) {
+    e << "recovery_law.laws_per_step must be >= 1, got " << s.laws_per_step;
+    return e.str();
+  }
+  for (std::size_t i = 0; i < s.family.size(); ++i) {
+    const RecoveryLawGains& g = s.family[i];
+    const std::pair<const char*, double> fields[] = {{"kp_per_s", g.kp_per_s},
+                                                     {"rate_fraction", g.rate_fraction},
+                                                     {"kd_per_s", g.kd_per_s},
+                                                     {"kv_per_s", g.kv_per_s},
+                                                     {"yaw_weight", g.yaw_weight}};
+    for (const auto& [name, v] : fields) {
+      if (!positiveFinite(v)) {
+        e << "recovery_law.family[" << i << "]." << name << " must be > 0, got " << v;
+        return e.str();
+      }
+    }
+    if (g.rate_fraction > 1.0) {
+      e << "recovery_law.family[" << i << "].rate_fraction must be <= 1, got "
+        << g.rate_fraction;
+      return e.str();
+    }
+  }
+  return {};
+}
+
+RecoveryLaw::RecoveryLaw(const Vehicle& vehicle, const RecoveryLawSettings& s)
+    : vehicle_(&vehicle), settings_(s) {
+  const std::string err = validate(s);
+  if (!err.empty()) throw std::invalid_argument(err);
+  family_ = s.family.empty() ? defaultRecoveryFamily() : s.family;
+  thrusting_.reserve(family_.size());
+  coasting_.reserve(family_.size());
+  for (const RecoveryLawGains& g : family_) {
+    thrusting_.emplace_back(vehicle, AllocationMethod::kPrioritized,
+                            rawWeights(vehicle, 1.0, g.yaw_weight));
+    coasting_.emplace_back(vehicle, AllocationMethod::kPrioritized,
+                           rawWeights(vehicle, 0.05, g.yaw_weight));
+  }
+  const AllocationMatrix& A = vehicle.allocation();
+  const double f_max = vehicle.params().f_max_N;
+  for (int j = 0; j < 3; ++j) {
+    double pos = 0.0;
+    for (int i = 0; i < vehicle.rotorCount(); ++i) pos += std::max(0.0, A(j + 1, i));
+    M_max_(j) = pos * f_max;
+  }
+  const Mat3& J = vehicle.inertia();
+  alpha_max_ = std::min(std::min(M_max_(0), M_max_(1)) / std::max(J(0, 0), J(1, 1)), 200.0);
+}
+
+RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, double v_z) {
+  const std::size_t l = static_cast<std::size_t>(law);
+  const RecoveryLawGains& g = family_[l];
+  const Vec3 e(-u.y(), u.x(), 0.0);  // e3 x u: turning about it brings b3 to u
+  const double en = e.norm();
+  const double theta = std::atan2(en, u.z());
+  // Exactly upside down any horizontal axis will do: roll (smallest inertia on the Firefly).
+  const Vec3 axis = en > 1e-9 ? Vec3(e / en) : Vec3::UnitX();
+  double rate = std::min(g.kp_per_s * theta, std::sqrt(2.0 * g.rate_fraction * alpha_max_ * theta));
+  if (g.cancel_gyroscopic)
+    rate = std::min(rate, g.rate_fraction * alpha_max_ / std::max(std::abs(w.z()), 1e-3));
+  const Vec3 w_des = rate * axis;
+  const Mat3& J = vehicle_->inertia();
+  Vec3 M = g.cancel_gyroscopic
+               ? Vec3(J * (g.kd_per_s * (w_des - w) - w.cross(w_des)) + w.cross(J * w))
+               : Vec3(g.kd_per_s * (J * (w_des - w)));
+  M = M.cwiseMax(-M_max_).cwiseMin(M_max_);
+  const int n = vehicle_->rotorCount();
+  const double f_max = vehicle_->params().f_max_N;
+  if (u.z() > 0.2) {
+    const double T = std::min(vehicle_->mass() * (kGravity - g.kv_per_s * v_z) / u.z(), n * f_max);
+    return thrusting_[l].allocate(Vec4(std::max(0.0, T), M.x(), M.y(), M.z()));
+  }
+  return coasting_[l].allocate(Vec4(0.0, M.x(), M.y(), M.z()));
+}
+
+RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, double v_z) {
+  if (law < 0 || law >= familySize() || !R.allFinite() || !omega_B.allFinite() ||
+      !std::isfinite(v_z)) {
+    // Never expected (the caller checks); the bounded, moment-free hover share.
+    return vehicle_->fMin().cwiseMax(
+        RotorVec::Constant(vehicle_->rotorCount(), vehicle_->hoverThrustPerRotor())
+            .cwiseMin(vehicle_->fMax()));
+  }
+  return commandFromUp(law, R.transpose() * Vec3::UnitZ(), omega_B, v_z);
+}
+
+RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,
+                                        const RotorVec& f_now, double give_up_loss_m) {
+  RecoveryPrediction out;
+  if (law < 0 || law >= familySize() || !R.allFinite() || !omega_B.allFinite() ||
+      !std::isfinite(v_z) || !f_now.allFinite() || f_now.size() != vehicle_->rotorCount())
+    return out;
+  const VehicleParams& p = vehicle_->params();
+  const double dt = settings_.rollout_step_s;
+  const int sub = std::max(1, static_cast<int>(std::ceil(dt / 0.001 - 1e-9)));
+  const double h = dt / sub;
+  const double eu = p.motor_tau_up_s > 0.0 ? std::exp(-h / p.motor_tau_up_s) : 0.0;
+  const double ed = p.motor_tau_down_s > 0.0 ? std::exp(-h / p.motor_tau_down_s) : 0.0;
+  const Mat3& J = vehicle_->inertia();
+  const Mat3& J_inv = vehicle_->inertiaInverse();
+  const Mat3xU Am = vehicle_->momentAllocation();
+  const double m = vehicle_->mass();
+  const double cos_exit = std::cos(settings_.exit_tilt_rad);
+  Vec3 u = R.transpose() * Vec3::UnitZ();
+  Vec3 w = omega_B;
+  RotorVec f = f_now;
+  double z = 0.0, vz = v_z, z_low = 0.0;
+  const int steps = static_cast<int>(std::ceil(settings_.rollout_s / dt - 1e-9));
+  for (int k = 0; k < steps; ++k) {
+    const RotorVec cmd = commandFromUp(law, u, w, vz);
+    for (int s = 0; s < sub; ++s) {
+      for (int i = 0; i < f.size(); ++i) f(i) = cmd(i) + (f(i) - cmd(i)) * (cmd(i) > f(i) ? eu : ed);
+      w += h * (J_inv * (Am * f - w.cross(J * w)));
+      // R <- R exp(h w^)  =>  u = R^T e3 <- exp(-h w^) u (Rodrigues).
+      const Vec3 phi = h * w;
+      const double th = phi.norm();
+      if (th > 1e-12) {
+        const Vec3 k_axis = phi / th;
+        u = u * std::cos(th) - std::sin(th) * k_axis.cross(u) +
+            (1.0 - std::cos(th)) * k_axis.dot(u) * k_axis;
+      }
+      vz += h * (f.sum() * u.z() / m - kGravity);
+      z += h * vz;
+      z_low = std::min(z_low, z);
+    }
+    if (!(u.allFinite() && w.allFinite() && std::isfinite(z)) || -z_low > give_up_loss_m)
+      return out;
+    if (u.z() >= cos_exit && vz >= 0.0) {
+      out.law = law;
+      out.loss_m = -z_low;
+      out.time_s = (k + 1) * dt;
+      return out;
+    }
+  }
+  return out;
+}
+
+RecoveryPrediction RecoveryLaw::choose(const Mat3& R, const Vec3& omega_B, double v_z,
+                                       const RotorVec& f_now, double give_up_loss_m) {
+  RecoveryPrediction best;
+  for (int l = 0; l < familySize(); ++l) {
+    // A rollout that has lost more than the best so far cannot win: stopped there.
+    const double bound = best.law >= 0 ? std::min(give_up_loss_m, best.loss_m) : give_up_loss_m;
+    const RecoveryPrediction p = predict(l, R, omega_B, v_z, f_now, bound);
+    if (p.law >= 0 && (best.law < 0 || p.loss_m < best.loss_m)) best = p;
+  }
+  return best;
+}
+
+}  // namespace so3nmpc::nmpc

@@ -1,0 +1,203 @@
+// RecoveryLaw: the law's command (bounded, finite, turning b3 up, hover when level), its
+// rollout (agrees with an independent integration of the same law, levels from upside down
+// with a plausible loss), the choice (the least loss of the family), the settings' validation,
+// and no heap allocation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "so3nmpc/lie/so3.hpp"
+#include "so3nmpc/nmpc/recovery_law.hpp"
+#include "testing/alloc_counter.hpp"
+
+using namespace so3nmpc;
+using namespace so3nmpc::nmpc;
+
+namespace {
+
+const Vehicle& firefly() {
+  static const Vehicle v(fireflyParams());
+  return v;
+}
+
+bool inBounds(const RotorVec& f) {
+  return f.allFinite() && (f.array() >= firefly().params().f_min_N - 1e-9).all() &&
+         (f.array() <= firefly().params().f_max_N + 1e-9).all();
+}
+
+// Sweep case 206 of the 1003-case sweep (seed 1): 104 deg from up, spinning at 3.7 rad/s about
+// b3; the NMPC under the spin target crashed from 5 m.
+Mat3 case206() {
+  return Eigen::Quaterniond(0.275307663, 0.7756731616, -0.1412942725, -0.5500661466).normalized()
+      .toRotationMatrix();
+}
+
+TEST(RecoveryLaw, CommandsAreBoundedAndFiniteEverywhere) {
+  RecoveryLaw law(firefly(), {});
+  ASSERT_EQ(law.familySize(), 24);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < 200; ++i) {
+    const Mat3 R = so3::exp(Vec3(u(rng), u(rng), u(rng)) * 3.0);
+    const Vec3 w(15 * u(rng), 15 * u(rng), 15 * u(rng));
+    for (int l = 0; l < law.familySize(); ++l)
+      EXPECT_TRUE(inBounds(law.command(l, R, w, 3.0 * u(rng)))) << i << " law " << l;
+  }
+  // Exactly upside down, and unusable inputs: still a bounded command.
+  EXPECT_TRUE(inBounds(law.command(0, so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), 0.0)));
+  EXPECT_TRUE(inBounds(law.command(0, Mat3::Constant(NAN), Vec3::Zero(), 0.0)));
+  EXPECT_TRUE(inBounds(law.command(0, Mat3::Identity(), Vec3::Zero(), NAN)));
+  EXPECT_TRUE(inBounds(law.command(99, Mat3::Identity(), Vec3::Zero(), 0.0)));
+}
+
+TEST(RecoveryLaw, LevelAndAtRestItHovers) {
+  RecoveryLaw law(firefly(), {});
+  for (int l = 0; l < law.familySize(); ++l) {
+    const Vec4 w = firefly().wrench(law.command(l, Mat3::Identity(), Vec3::Zero(), 0.0));
+    EXPECT_NEAR(w(0), firefly().mass() * kGravity, 1e-6) << "law " << l;
+    EXPECT_LT(w.tail<3>().norm(), 1e-6) << "law " << l;
+  }
+  // Sinking it asks for more, climbing for less (k_v).
+  const double sink = firefly().wrench(law.command(0, Mat3::Identity(), Vec3::Zero(), -1.0))(0);
+  const double climb = firefly().wrench(law.command(0, Mat3::Identity(), Vec3::Zero(), 1.0))(0);
+  EXPECT_GT(sink, firefly().mass() * kGravity + 1.0);
+  EXPECT_LT(climb, firefly().mass() * kGravity - 1.0);
+}
+
+TEST(RecoveryLaw, TheMomentTurnsB3BackUp) {
+  RecoveryLaw law(firefly(), {});
+  // Rolled +60 deg about body x (b3 leaning toward -y): the moment rolls back (negative x),
+  // pitched +60 deg about y: back about -y. Beyond 90 deg no collective is asked for.
+  for (int l = 0; l < law.familySize(); ++l) {
+    const Vec4 roll = firefly().wrench(law.command(l, so3::exp(Vec3(1.05, 0, 0)), Vec3::Zero(), 0));
+    EXPECT_LT(roll(1), -0.1) << "law " << l;
+    const Vec4 pitch = firefly().wrench(law.command(l, so3::exp(Vec3(0, 1.05, 0)), Vec3::Zero(), 0));
+    EXPECT_LT(pitch(2), -0.1) << "law " << l;
+    const RotorVec f_down = law.command(l, so3::exp(Vec3(2.4, 0, 0)), Vec3::Zero(), 0);
+    EXPECT_LT(firefly().wrench(f_down)(1), -0.1) << "law " << l;
+    // Only the rotors the moment needs: the others off.
+    EXPECT_NEAR(f_down.minCoeff(), firefly().params().f_min_N, 1e-6) << "law " << l;
+  }
+}
+
+// The rollout is checked against a plain integration of the same law written here (the full
+// attitude R, explicit Euler on omega, per-millisecond rotor lag), so a sign or frame slip in
+// the rollout's up-vector shortcut shows.
+TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
+  RecoveryLawSettings s;
+  s.rollout_s = 3.0;
+  RecoveryLaw law(firefly(), s);
+  const Vec3 w0(-9.204, 11.176, -3.714);
+  const VehicleParams& p = firefly().params();
+  for (const int l : {0, 7, 23}) {
+    const RecoveryPrediction pr = law.predict(l, case206(), w0, 0.0, RotorVec::Constant(6, 2.5179));
+    ASSERT_EQ(pr.law, l);
+    Mat3 R = case206();
+    Vec3 w = w0;
+    RotorVec f = RotorVec::Constant(6, 2.5179);
+    double z = 0.0, vz = 0.0, low = 0.0, t_level = -1.0;
+    const double h = 0.001;
+    RotorVec held = f;
+    for (int k = 0; k < 3000 && t_level < 0.0; ++k) {
+      if (k % 5 == 0) held = law.command(l, R, w, vz);  // held for the 5 ms control period
+      for (int i = 0; i < 6; ++i) {
+        const double tau = held(i) > f(i) ? p.motor_tau_up_s : p.motor_tau_down_s;
+        f(i) = held(i) + (f(i) - held(i)) * std::exp(-h / tau);
+      }
+      const Vec4 wr = firefly().wrench(f);
+      const Mat3& J = firefly().inertia();
+      w += h * firefly().inertiaInverse() * (wr.tail<3>() - w.cross(J * w));
+      R = R * so3::exp(h * w);
+      vz += h * (wr(0) * R(2, 2) / p.mass_kg - kGravity);
+      z += h * vz;
+      low = std::min(low, z);
+      if ((k + 1) % 5 == 0 && R(2, 2) >= std::cos(s.exit_tilt_rad) && vz >= 0.0)
+        t_level = (k + 1) * h;
+    }
+    ASSERT_GT(t_level, 0.0) << "law " << l;
+    EXPECT_NEAR(pr.loss_m, -low, 0.02) << "law " << l;
+    EXPECT_NEAR(pr.time_s, t_level, 0.011) << "law " << l;
+  }
+}
+
+TEST(RecoveryLaw, FromUpsideDownItLevelsWithAPlausibleLoss) {
+  RecoveryLaw law(firefly(), {});
+  const RecoveryPrediction p = law.choose(so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), 0.0,
+                                          RotorVec::Constant(6, firefly().hoverThrustPerRotor()));
+  ASSERT_GE(p.law, 0);
+  // No schedule beats the minimum-altitude-loss flip (~1.6 m, tools/flip_floor.py); the law is
+  // a simple one, within a few metres of it.
+  EXPECT_GT(p.loss_m, 1.5);
+  EXPECT_LT(p.loss_m, 4.0);
+  EXPECT_GT(p.time_s, 0.3);
+  EXPECT_LT(p.time_s, 2.0);
+  // Level, at rest: levelled at once, nothing lost.
+  const RecoveryPrediction h = law.predict(0, Mat3::Identity(), Vec3::Zero(), 0.0,
+                                           RotorVec::Constant(6, firefly().hoverThrustPerRotor()));
+  EXPECT_EQ(h.law, 0);
+  EXPECT_LT(h.loss_m, 1e-6);
+}
+
+TEST(RecoveryLaw, TheChoiceIsTheLeastLossOfTheFamily) {
+  RecoveryLaw law(firefly(), {});
+  const Vec3 w(-9.204, 11.176, -3.714);
+  const RotorVec f = RotorVec::Constant(6, 2.5179);
+  const RecoveryPrediction best = law.choose(case206(), w, 0.0, f);
+  ASSERT_GE(best.law, 0);
+  int levelled = 0;
+  for (int l = 0; l < law.familySize(); ++l) {
+    const RecoveryPrediction p = law.predict(l, case206(), w, 0.0, f);
+    if (p.law < 0) continue;
+    ++levelled;
+    EXPECT_GE(p.loss_m, best.loss_m) << "law " << l;
+  }
+  EXPECT_GT(levelled, 1);
+  // The case the law is for: its best recovery loses well under the 5 m it had.
+  EXPECT_LT(best.loss_m, 4.5);
+  // A spin no law levels within the rollout: none chosen.
+  RecoveryLawSettings s;
+  s.rollout_s = 0.05;
+  RecoveryLaw short_law(firefly(), s);
+  EXPECT_EQ(short_law.choose(case206(), w, 0.0, f).law, -1);
+  EXPECT_EQ(short_law.predict(0, Mat3::Constant(NAN), w, 0.0, f).law, -1);
+}
+
+TEST(RecoveryLaw, BadSettingsAreNamed) {
+  const auto msg = [](const RecoveryLawSettings& s) { return validate(s); };
+  RecoveryLawSettings s;
+  EXPECT_EQ(msg(s), "");
+  s.max_predicted_loss_m = -1.0;
+  EXPECT_NE(msg(s).find("recovery_law.max_predicted_loss_m"), std::string::npos);
+  s = {};
+  s.exit_tilt_rad = 2.0;
+  EXPECT_NE(msg(s).find("recovery_law.exit_tilt_rad"), std::string::npos);
+  s = {};
+  s.rollout_s = NAN;
+  EXPECT_NE(msg(s).find("recovery_law.rollout_s"), std::string::npos);
+  s = {};
+  s.rollout_step_s = 0.0;
+  EXPECT_NE(msg(s).find("recovery_law.rollout_step_s"), std::string::npos);
+  s = {};
+  s.family = defaultRecoveryFamily();
+  s.family[3].kd_per_s = 0.0;
+  EXPECT_NE(msg(s).find("recovery_law.family[3].kd_per_s"), std::string::npos);
+  s.family[3].kd_per_s = 15.0;
+  s.family[5].rate_fraction = 1.5;
+  EXPECT_NE(msg(s).find("recovery_law.family[5].rate_fraction"), std::string::npos);
+  EXPECT_THROW(RecoveryLaw(firefly(), s), std::invalid_argument);
+}
+
+TEST(RecoveryLaw, CommandPredictAndChooseDoNotAllocate) {
+  RecoveryLaw law(firefly(), {});
+  const Vec3 w(-9.204, 11.176, -3.714);
+  const RotorVec f = RotorVec::Constant(6, 2.5179);
+  so3nmpc::testing::AllocationGuard guard;
+  RotorVec c = law.command(3, case206(), w, -1.0);
+  const RecoveryPrediction p = law.choose(case206(), w, 0.0, f);
+  EXPECT_EQ(guard.count(), 0u);
+  EXPECT_TRUE(inBounds(c));
+  EXPECT_GE(p.law, 0);
+}
+
+}  // namespace
