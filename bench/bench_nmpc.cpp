@@ -171,7 +171,8 @@ BENCHMARK(BM_ControllerUpdate)
 
 /// The whole controller step through repeated recoveries from sweep case 206's start (104 deg,
 /// spinning at 3.7 rad/s): the spin target, the recovery law's choice spread over four steps
-/// (six rollouts each), its commands, then the NMPC again.
+/// (six rollouts each and the best so far again, which flies meanwhile), its commands, then the
+/// NMPC again.
 void BM_ControllerUpdateRecoveryLaw(benchmark::State& state) {
   nmpc::NmpcAttitudeController c(firefly());
   const Mat3 R0 = Eigen::Quaterniond(0.275307663, 0.7756731616, -0.1412942725, -0.5500661466)

@@ -241,11 +241,13 @@ governor:
     exit_angle_deg: 20.0
     step_deg: 75.0
 
-# The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target first takes
-# over, 24 simple feedback laws on the rigid body are rolled out on the model; the one that
-# loses the least altitude is flown instead of the NMPC if its rollout levels (tilt under
-# exit_tilt_deg, no longer sinking) within rollout_s having lost at most max_predicted_loss_m.
-# Below exit_tilt_deg the NMPC and its governor take over again. Tilted beyond 90 deg and
+# The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
+# start inside the gates below (once per governor engagement), 24 simple feedback laws on the
+# rigid body are rolled out on the model; the one that loses the least altitude is flown
+# instead of the NMPC if its rollout levels (tilt under exit_tilt_deg, sinking under 5 cm/s)
+# within rollout_s having lost at most max_predicted_loss_m. Below exit_tilt_deg the NMPC and
+# its governor take over again, as they do if the flight loses 1 m more than that or is not
+# level 0.5 s after the predicted time. Tilted beyond 90 deg and
 # spinning at 3-6 rad/s about b3 the NMPC's 50 ms horizon brakes the roll/pitch turn the best
 # recoveries keep (sweep case 206: 5.60 m lost from a 30 m hover, 2.69 m with the law); on most
 # spins the NMPC is better, hence the rollout's guard.
@@ -262,7 +264,8 @@ recovery_law:
   exit_tilt_deg: 20.0
   rollout_s: 2.0
   rollout_step_s: 0.005
-  # Rollouts per control step while choosing (the NMPC flies meanwhile): 24 laws in 4 steps.
+  # Rollouts per control step while choosing: 24 laws in 4 steps, the best so far rolled out
+  # again each step from where the vehicle is and flown meanwhile.
   laws_per_step: 6
 
 # 0: measured from the state estimates' time stamps.

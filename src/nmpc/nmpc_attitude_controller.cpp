@@ -312,41 +312,59 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
     recovery_next_ = 0;
     recovery_z0_ = est.p_W.z();
     recovery_prediction_ = RecoveryPrediction{};
+    info_.recovery_prediction = recovery_prediction_;
   }
   if (recovery_phase_ == RecoveryPhase::kChoosing) {
     if (!usable || !all_work) {
       recovery_phase_ = RecoveryPhase::kDone;
     } else {
       // The rollouts spread over steps (laws_per_step each), so no step takes the whole family's
-      // time. Each is rolled out from that step's state, its loss counted from where the choice
-      // began; a rollout stops once it has lost more than the best so far or the trusted loss.
+      // time, and the best so far flies meanwhile: each step rolls it out again from this step's
+      // state, then the next laws, each bounded by the trusted loss and the best so far; losses
+      // count from where the choice began.
       const double lost = std::max(0.0, recovery_z0_ - est.p_W.z());
+      RecoveryPrediction best;
+      const auto consider = [&](int law) {
+        const double bound =
+            (best.law >= 0 ? std::min(rs.max_predicted_loss_m, best.loss_m)
+                           : rs.max_predicted_loss_m) -
+            lost;
+        if (!(bound > 0.0)) return false;  // nothing can do better any more
+        RecoveryPrediction p =
+            recovery_.predict(law, est.R_WB, est.omega_B, est.v_W.z(), last_command_, bound);
+        if (p.law >= 0) {
+          p.loss_m += lost;
+          if (best.law < 0 || p.loss_m < best.loss_m) best = p;
+        }
+        return true;
+      };
+      bool more = recovery_prediction_.law < 0 || consider(recovery_prediction_.law);
       const int end = std::min(recovery_.familySize(), recovery_next_ + rs.laws_per_step);
-      for (; recovery_next_ < end; ++recovery_next_) {
-        const double bound = (recovery_prediction_.law >= 0
-                                  ? std::min(rs.max_predicted_loss_m, recovery_prediction_.loss_m)
-                                  : rs.max_predicted_loss_m) -
-                             lost;
-        if (!(bound > 0.0)) break;
-        RecoveryPrediction p = recovery_.predict(recovery_next_, est.R_WB, est.omega_B,
-                                                 est.v_W.z(), last_command_, bound);
-        if (p.law < 0) continue;
-        p.loss_m += lost;
-        if (recovery_prediction_.law < 0 || p.loss_m < recovery_prediction_.loss_m)
-          recovery_prediction_ = p;
+      for (; more && recovery_next_ < end; ++recovery_next_) {
+        if (recovery_next_ != recovery_prediction_.law) more = consider(recovery_next_);
       }
-      if (recovery_next_ >= recovery_.familySize() || recovery_next_ < end) {
-        recovery_phase_ = recovery_prediction_.law >= 0 ? RecoveryPhase::kFlying
-                                                        : RecoveryPhase::kDone;
-      }
+      recovery_prediction_ = best;
+      recovery_flown_s_ = 0.0;
+      if (!more || recovery_next_ >= recovery_.familySize())
+        recovery_phase_ = best.law >= 0 ? RecoveryPhase::kFlying : RecoveryPhase::kDone;
     }
   }
-  if (recovery_phase_ == RecoveryPhase::kFlying &&
-      (!usable || !all_work || est.R_WB(2, 2) >= std::cos(rs.exit_tilt_rad)))
-    recovery_phase_ = RecoveryPhase::kDone;  // near level (or no longer trusted): the NMPC goes on
-  const bool flying = recovery_phase_ == RecoveryPhase::kFlying;
+  if (recovery_phase_ == RecoveryPhase::kFlying ||
+      (recovery_phase_ == RecoveryPhase::kChoosing && recovery_prediction_.law >= 0)) {
+    // Near level the NMPC and its governor go on. So they do if the flight leaves its
+    // prediction (the rollout has no drag, delay or noise): lost kLawAbortLoss_m more than the
+    // trusted loss, or not level kLawAbortTime_s after the predicted time.
+    const bool off_prediction =
+        recovery_z0_ - est.p_W.z() > rs.max_predicted_loss_m + kLawAbortLoss_m ||
+        recovery_flown_s_ > recovery_prediction_.time_s + kLawAbortTime_s;
+    if (!usable || !all_work || off_prediction || est.R_WB(2, 2) >= std::cos(rs.exit_tilt_rad))
+      recovery_phase_ = RecoveryPhase::kDone;
+    recovery_flown_s_ += shift_ * ocp_.dt();
+  }
+  const bool flying = recovery_phase_ == RecoveryPhase::kFlying ||
+                      (recovery_phase_ == RecoveryPhase::kChoosing && recovery_prediction_.law >= 0);
   info_.recovery_law = flying ? recovery_prediction_.law : -1;
-  info_.recovery_prediction = recovery_prediction_;
+  if (recovery_phase_ != RecoveryPhase::kIdle) info_.recovery_prediction = recovery_prediction_;
   if (!flying) return;
   cmd->thrust_N = recovery_.command(recovery_prediction_.law, est.R_WB, est.omega_B, est.v_W.z());
   cmd->recovery_law = true;

@@ -12,6 +12,8 @@ namespace {
 
 bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
+constexpr double kLevelSinkRate = 0.05;  // [m/s]
+
 // Raw-residual weights (w_T, 20, 20, w_y) in the allocator's terms: it weighs residuals
 // normalised by the largest magnitude s_k of each axis, so its weight is (w_k s_k)^2.
 AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
@@ -23,6 +25,8 @@ AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
     for (int i = 0; i < v.rotorCount(); ++i) (A(k, i) > 0.0 ? pos : neg) += std::abs(A(k, i));
     s[k] = f_max * std::max(pos, neg);
   }
+  // One weight for roll and pitch: 20 on the axis with the larger range, a little more on the
+  // other (on the Firefly 20 on roll, 23.1 on pitch).
   const double rp = 20.0 * std::max(s[1], s[2]);
   AllocationWeights w;
   w.thrust = std::pow(thrust_w * s[0], 2);
@@ -67,6 +71,8 @@ std::string validate(const RecoveryLawSettings& s) {
     return bad("min_tilt_rad", s.min_tilt_rad, "in [0, pi]");
   if (!(std::isfinite(s.exit_tilt_rad) && s.exit_tilt_rad > 0.0 && s.exit_tilt_rad < M_PI / 2))
     return bad("exit_tilt_rad", s.exit_tilt_rad, "in (0, pi/2)");
+  if (!(s.exit_tilt_rad < s.min_tilt_rad))
+    return bad("exit_tilt_rad", s.exit_tilt_rad, "below min_tilt_rad");
   if (!(positiveFinite(s.rollout_s) && s.rollout_s <= 10.0))
     return bad("rollout_s", s.rollout_s, "in (0, 10]");
   if (!(positiveFinite(s.rollout_step_s) && s.rollout_step_s <= 0.05 &&
@@ -141,11 +147,11 @@ RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, doubl
   M = M.cwiseMax(-M_max_).cwiseMin(M_max_);
   const int n = vehicle_->rotorCount();
   const double f_max = vehicle_->params().f_max_N;
-  if (u.z() > 0.2) {
-    const double T = std::min(vehicle_->mass() * (kGravity - g.kv_per_s * v_z) / u.z(), n * f_max);
-    return thrusting_[l].allocate(Vec4(std::max(0.0, T), M.x(), M.y(), M.z()));
-  }
-  return coasting_[l].allocate(Vec4(0.0, M.x(), M.y(), M.z()));
+  const double T =
+      u.z() > 0.2
+          ? std::clamp(vehicle_->mass() * (kGravity - g.kv_per_s * v_z) / u.z(), 0.0, n * f_max)
+          : 0.0;
+  return (T > 0.0 ? thrusting_[l] : coasting_[l]).allocate(Vec4(T, M.x(), M.y(), M.z()));
 }
 
 RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, double v_z) {
@@ -200,7 +206,9 @@ RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omeg
     }
     if (!(u.allFinite() && w.allFinite() && std::isfinite(z)) || -z_low > give_up_loss_m)
       return out;
-    if (u.z() >= cos_exit && vz >= 0.0) {
+    // Level and (as good as) no longer sinking: the vertical loop is overdamped, so v_z creeps
+    // up to zero from below; what is left to sink at kLevelSinkRate is under a millimetre.
+    if (u.z() >= cos_exit && vz >= -kLevelSinkRate) {
       out.law = law;
       out.loss_m = -z_low;
       out.time_s = (k + 1) * dt;

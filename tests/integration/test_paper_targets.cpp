@@ -119,7 +119,7 @@ struct OneCase {
   SweepCase initial;
   SweepCaseResult result;
 };
-OneCase flySweepCase(Controller& c, int i, int random_cases = 100) {
+OneCase flySweepCase(Controller& c, int i, int random_cases = 100, RunResult* run = nullptr) {
   AttitudeSweepSettings s;
   s.random_cases = random_cases;
   const std::vector<SweepCase> cases =
@@ -128,7 +128,7 @@ OneCase flySweepCase(Controller& c, int i, int random_cases = 100) {
   ScenarioOptions o;
   o.seed = 1 + static_cast<std::uint64_t>(i);
   const SweepCase& k = cases[static_cast<std::size_t>(i)];
-  return {k, runSweepCase(k, s, o, firefly(), c)};
+  return {k, runSweepCase(k, s, o, firefly(), c, run)};
 }
 
 // Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 78 and 88; 13.4, 12.2, 14.5, 14.6 and
@@ -168,7 +168,11 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
 TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   auto c = makeController("nmpc", firefly());
   for (const int i : {206, 429, 437}) {
-    const OneCase k = flySweepCase(*c, i, 1000);
+    RunResult run;
+    const OneCase k = flySweepCase(*c, i, 1000, &run);
+    int law_steps = 0;
+    for (const LogRow& r : run.log.rows) law_steps += r.recovery_law ? 1 : 0;
+    EXPECT_GT(law_steps, 20) << "case " << i << ": the recovery law did not fly";
     EXPECT_LT(k.initial.R_WB(2, 2), -0.2) << "case " << i << " no longer starts beyond 90 deg";
     EXPECT_GT(std::abs(k.initial.omega_B.z()), 3.0) << "case " << i;
     EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;

@@ -35,8 +35,11 @@ struct NmpcControllerSettings {
   ocp::OcpSettings ocp;
   RtiSettings rti;
   GovernorSettings governor;
-  /// Flown instead of the NMPC's command when the spin target takes over and a law's rollout
-  /// recovers within max_predicted_loss_m (nmpc/recovery_law.hpp); every rotor must work.
+  /// Flown instead of the NMPC's command when the spin target applies (at any step of a
+  /// governor engagement, at most once per engagement) to a start inside the law's gates and a
+  /// law's rollout recovers within max_predicted_loss_m (nmpc/recovery_law.hpp); every rotor must
+  /// work. The law and its rollout read StateEstimate::p_W and v_W (altitude lost, sink rate):
+  /// a caller that leaves them at zero gets a rollout from rest and no altitude bookkeeping.
   RecoveryLawSettings recovery_law;
   /// Time between update() calls [s]. The previous solution is shifted by
   /// round(period / interval) intervals (at least one). 0 = measure it from consecutive
@@ -138,6 +141,9 @@ class NmpcAttitudeController final : public AttitudeController {
   RecoveryPhase recovery_phase_ = RecoveryPhase::kIdle;
   int recovery_next_ = 0;        ///< the next law to roll out while choosing
   double recovery_z0_ = 0.0;     ///< altitude when the choice began [m]
+  double recovery_flown_s_ = 0.0;  ///< time the chosen law has flown [s]
+  static constexpr double kLawAbortLoss_m = 1.0;
+  static constexpr double kLawAbortTime_s = 0.5;
   RecoveryPrediction recovery_prediction_;  ///< the best so far; the chosen one once flying
   RotorVec last_command_;        ///< the rotors' best guess at the next rollout's start
 };

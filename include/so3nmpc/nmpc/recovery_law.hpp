@@ -1,8 +1,12 @@
 #pragma once
 // A recovery law for the spins the NMPC's 50 ms horizon cannot plan: a family of simple
 // feedback laws on the rigid body, each rolled out on the model over a couple of seconds when
-// the governor's spin target takes over, the one that loses the least altitude flown directly
-// if its rollout recovers within a trusted loss; the NMPC takes over again near level.
+// the governor's spin target applies to a start inside the gates below (at most once per
+// engagement), the one that loses the least altitude flown directly if its rollout recovers
+// within a trusted loss; the NMPC takes over again near level. The rollout scores the law flown
+// until level and no longer sinking, while the controller hands back at exit_tilt_rad, sinking
+// or not: the NMPC's cascade arrests the rest of the sink (case 206: 0.6 m of the 3.25 m the
+// chosen law's rollout predicts come after the hand-back).
 //
 // Why. Tilted beyond 90 deg and spinning at 3-6 rad/s about b3, the least-loss recoveries
 // (tools/recovery_floor.py) keep their roll/pitch rate and let the gyroscopic coupling brake the
@@ -24,7 +28,9 @@
 //   T = min(m (g - k_v v_z) / u_z, n f_max) with u_z > 0.2, else none (thrust pointing down
 //     pushes the vehicle down);
 //   rotor thrusts: box-bounded weighted least squares of [T; M] with weights
-//     (1 or 0.05 when T = 0, 20, 20, w_y) on the raw residuals [N, N m].
+//     (1 or 0.05 when T = 0, 20, 20, w_y) on the raw residuals [N, N m] (one allocator weight
+//     serves roll and pitch: 20 on the axis with the larger range, 23.1 on the Firefly's pitch).
+// A rollout counts as levelled once the tilt is under exit_tilt_rad and the sink under 5 cm/s.
 #include <limits>
 #include <vector>
 
@@ -68,7 +74,8 @@ struct RecoveryLawSettings {
   /// dynamics are integrated in substeps of at most 1 ms.
   double rollout_step_s = 0.005;
   /// The controller rolls out this many laws per control step while choosing (the family of 24
-  /// takes 4 steps, ~1 ms each; the NMPC flies meanwhile).
+  /// takes 4 steps, ~1 ms each), plus the best so far again from that step's state; the best so
+  /// far flies meanwhile (law 0, the most frequent winner, is in the first step).
   int laws_per_step = 6;
   /// The candidate laws: empty = defaultRecoveryFamily().
   std::vector<RecoveryLawGains> family;

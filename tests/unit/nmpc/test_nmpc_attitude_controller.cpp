@@ -283,14 +283,9 @@ TEST(NmpcAttitudeController, TheRecoveryLawFliesWhatItsRolloutRecovers) {
   Vec12 x = packAttitude(case206(), kCase206Rate);
   RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   ASSERT_TRUE(cmd.spin_target);
-  // The 24 rollouts take 4 steps of 6 (laws_per_step), the NMPC flying meanwhile.
+  // The 24 rollouts take 4 steps of 6 (laws_per_step); the best so far flies from the first.
   const int choosing = (24 + c.settings().recovery_law.laws_per_step - 1) /
                        c.settings().recovery_law.laws_per_step;
-  for (int i = 1; i < choosing; ++i) {
-    EXPECT_FALSE(cmd.recovery_law) << "step " << i;
-    c.ocp().dynamics(x, cmd.thrust_N, &x);
-    cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
-  }
   EXPECT_TRUE(cmd.recovery_law);
   ASSERT_GE(c.lastStep().recovery_law, 0);
   EXPECT_LE(c.lastStep().recovery_prediction.loss_m, c.settings().recovery_law.max_predicted_loss_m);
@@ -335,9 +330,55 @@ TEST(NmpcAttitudeController, TheRecoveryLawFliesWhatItsRolloutRecovers) {
   EXPECT_FALSE(flown(failed, kCase206Rate));
   NmpcAttitudeController held(firefly());
   EXPECT_TRUE(flown(held, kCase206Rate));
-  s = NmpcControllerSettings{};
+}
+
+// The altitude the law's flight may lose is counted from where the choice began: with more
+// than the trusted loss already gone while choosing, no law is flown; flying, a rotor failure, a
+// reset or a flight that leaves its prediction by more than 1 m of altitude hand back to the
+// NMPC.
+TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHolds) {
+  const auto at = [](double z) {
+    StateEstimate e = estimate(case206(), kCase206Rate);
+    e.p_W.z() = z;
+    return e;
+  };
+  const auto flyUntilTheLaw = [&](NmpcAttitudeController& c, double z) {
+    for (int i = 0; i < 6; ++i)
+      if (c.update(at(z), target()).recovery_law) return true;
+    return false;
+  };
+  // Sinking 6 m during the choice: more than the 4.5 m trusted, so it is given up at once.
+  NmpcAttitudeController sunk(firefly());
+  EXPECT_TRUE(sunk.update(at(10.0), target()).recovery_law);
+  bool any = false;
+  for (int i = 0; i < 8; ++i) any |= sunk.update(at(4.0), target()).recovery_law;
+  EXPECT_FALSE(any);
+  // Flying at 10 m, then 5.6 m below where the choice began (4.5 + 1 m): given up.
+  NmpcAttitudeController low(firefly());
+  ASSERT_TRUE(flyUntilTheLaw(low, 10.0));
+  EXPECT_TRUE(low.update(at(9.7), target()).recovery_law);
+  EXPECT_FALSE(low.update(at(4.4), target()).recovery_law);
+  EXPECT_FALSE(low.update(at(9.7), target()).recovery_law);  // and not again
+  // A rotor failure while flying.
+  NmpcAttitudeController failing(firefly());
+  ASSERT_TRUE(flyUntilTheLaw(failing, 10.0));
+  failing.notifyRotorFailure(3);
+  EXPECT_FALSE(failing.update(at(10.0), target()).recovery_law);
+  // Given up, it stays given up for the engagement; a reset starts a new one, which chooses
+  // afresh.
+  NmpcAttitudeController reset(firefly());
+  ASSERT_TRUE(flyUntilTheLaw(reset, 10.0));
+  EXPECT_FALSE(reset.update(at(3.0), target()).recovery_law);
+  EXPECT_FALSE(flyUntilTheLaw(reset, 3.0));
+  reset.reset();
+  EXPECT_TRUE(reset.update(at(3.0), target()).recovery_law);
+  NmpcControllerSettings s;
   s.recovery_law.max_predicted_loss_m = -1.0;
   EXPECT_NE(validate(s).find("recovery_law.max_predicted_loss_m"), std::string::npos);
+  s = NmpcControllerSettings{};
+  s.recovery_law.exit_tilt_rad = 1.5;
+  s.recovery_law.min_tilt_rad = 1.0;
+  EXPECT_NE(validate(s).find("recovery_law.exit_tilt_rad"), std::string::npos);
 }
 
 TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {

@@ -112,7 +112,7 @@ TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
       vz += h * (wr(0) * R(2, 2) / p.mass_kg - kGravity);
       z += h * vz;
       low = std::min(low, z);
-      if ((k + 1) % 5 == 0 && R(2, 2) >= std::cos(s.exit_tilt_rad) && vz >= 0.0)
+      if ((k + 1) % 5 == 0 && R(2, 2) >= std::cos(s.exit_tilt_rad) && vz >= -0.05)
         t_level = (k + 1) * h;
     }
     ASSERT_GT(t_level, 0.0) << "law " << l;
