@@ -72,7 +72,7 @@ std::string validate(const RecoveryLawSettings& s) {
   if (!(std::isfinite(s.exit_tilt_rad) && s.exit_tilt_rad > 0.0 && s.exit_tilt_rad < M_PI / 2))
     return bad("exit_tilt_rad", s.exit_tilt_rad, "in (0, pi/2)");
   if (!(s.exit_tilt_rad < s.min_tilt_rad))
-    return bad("exit_tilt_rad", s.exit_tilt_rad, "below min_tilt_rad");
+    return bad("min_tilt_rad", s.min_tilt_rad, "above exit_tilt_rad (the law would end at once)");
   if (!(positiveFinite(s.rollout_s) && s.rollout_s <= 10.0))
     return bad("rollout_s", s.rollout_s, "in (0, 10]");
   if (!(positiveFinite(s.rollout_step_s) && s.rollout_step_s <= 0.05 &&

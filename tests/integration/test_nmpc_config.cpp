@@ -264,6 +264,9 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   e = errorOf("recovery_law: {max_predicted_loss_m: -2}\n");
   EXPECT_NE(e.find("recovery_law.max_predicted_loss_m: must be >= 0, got -2"), std::string::npos)
       << e;
+  e = errorOf("recovery_law:\n  min_tilt_deg: 10\n");
+  EXPECT_NE(e.find("test.yaml:2: recovery_law.min_tilt_deg: must be above exit_tilt_rad"),
+            std::string::npos) << e;
   e = errorOf("recovery_law: {rollout: 2}\n");
   EXPECT_NE(e.find("recovery_law.rollout: unknown key"), std::string::npos) << e;
   e = errorOf("governor:\n  spin: [1, 2]\n");

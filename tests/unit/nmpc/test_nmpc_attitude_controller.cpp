@@ -378,7 +378,8 @@ TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHol
   s = NmpcControllerSettings{};
   s.recovery_law.exit_tilt_rad = 1.5;
   s.recovery_law.min_tilt_rad = 1.0;
-  EXPECT_NE(validate(s).find("recovery_law.exit_tilt_rad"), std::string::npos);
+  EXPECT_NE(validate(s).find("recovery_law.min_tilt_rad must be above exit_tilt_rad"),
+            std::string::npos) << validate(s);
 }
 
 TEST(NmpcAttitudeController, UpdateDoesNotAllocate) {
