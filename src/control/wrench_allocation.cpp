@@ -11,6 +11,17 @@
 
 namespace so3nmpc {
 
+Vec4 axisRanges(const Vehicle& vehicle) {
+  const AllocationMatrix& A = vehicle.allocation();
+  Vec4 s;
+  for (int k = 0; k < 4; ++k) {
+    double pos = 0.0, neg = 0.0;
+    for (int i = 0; i < vehicle.rotorCount(); ++i) (A(k, i) > 0.0 ? pos : neg) += std::abs(A(k, i));
+    s(k) = vehicle.params().f_max_N * std::max(pos, neg);
+  }
+  return s;
+}
+
 AllocationMethod allocationMethodFromString(const char* name) {
   if (std::strcmp(name, "prioritized") == 0) return AllocationMethod::kPrioritized;
   if (std::strcmp(name, "pseudo_inverse_clip") == 0) return AllocationMethod::kPseudoInverseClip;
@@ -42,14 +53,10 @@ WrenchAllocator::WrenchAllocator(const Vehicle& vehicle, AllocationMethod method
   }
   const Eigen::Matrix4d AAt = A_ * A_.transpose();
   A_pinv_ = A_.transpose() * AAt.inverse();
-  // s_k: the largest |axis k| the rotors can produce, so residuals compare as fractions.
+  // Residuals compare as fractions of what each axis can reach.
+  const Vec4 s = axisRanges(vehicle);
   const double wk[4] = {weights.thrust, weights.roll_pitch, weights.roll_pitch, weights.yaw};
-  for (int k = 0; k < 4; ++k) {
-    double pos = 0.0, neg = 0.0;
-    for (int i = 0; i < n_; ++i) (A_(k, i) > 0.0 ? pos : neg) += std::abs(A_(k, i));
-    const double s = f_max_ * std::max(pos, neg);
-    D_(k) = std::sqrt(wk[k]) / s;
-  }
+  for (int k = 0; k < 4; ++k) D_(k) = std::sqrt(wk[k]) / s(k);
   eps_ = weights.regularization / (f_max_ * f_max_);
   const AllocationMatrix DA = D_.asDiagonal() * A_;
   H_ = DA.transpose() * DA;

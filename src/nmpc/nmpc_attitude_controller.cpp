@@ -325,18 +325,8 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
       const double lost = std::max(0.0, recovery_z0_ - est.p_W.z());
       RecoveryPrediction best;
       const auto consider = [&](int law) {
-        const double bound =
-            (best.law >= 0 ? std::min(rs.max_predicted_loss_m, best.loss_m)
-                           : rs.max_predicted_loss_m) -
-            lost;
-        if (!(bound > 0.0)) return false;  // nothing can do better any more
-        RecoveryPrediction p =
-            recovery_.predict(law, est.R_WB, est.omega_B, est.v_W.z(), last_command_, bound);
-        if (p.law >= 0) {
-          p.loss_m += lost;
-          if (best.law < 0 || p.loss_m < best.loss_m) best = p;
-        }
-        return true;
+        return recovery_.consider(law, est.R_WB, est.omega_B, est.v_W.z(), last_command_, lost,
+                                  rs.max_predicted_loss_m, &best);
       };
       bool more = recovery_prediction_.law < 0 || consider(recovery_prediction_.law);
       const int end = std::min(recovery_.familySize(), recovery_next_ + rs.laws_per_step);

@@ -17,21 +17,14 @@ constexpr double kLevelSinkRate = 0.05;  // [m/s]
 // Raw-residual weights (w_T, 20, 20, w_y) in the allocator's terms: it weighs residuals
 // normalised by the largest magnitude s_k of each axis, so its weight is (w_k s_k)^2.
 AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
-  const AllocationMatrix& A = v.allocation();
-  const double f_max = v.params().f_max_N;
-  double s[4];
-  for (int k = 0; k < 4; ++k) {
-    double pos = 0.0, neg = 0.0;
-    for (int i = 0; i < v.rotorCount(); ++i) (A(k, i) > 0.0 ? pos : neg) += std::abs(A(k, i));
-    s[k] = f_max * std::max(pos, neg);
-  }
+  const Vec4 s = axisRanges(v);
   // One weight for roll and pitch: 20 on the axis with the larger range, a little more on the
   // other (on the Firefly 20 on roll, 23.1 on pitch).
-  const double rp = 20.0 * std::max(s[1], s[2]);
+  const double rp = 20.0 * std::max(s(1), s(2));
   AllocationWeights w;
-  w.thrust = std::pow(thrust_w * s[0], 2);
+  w.thrust = std::pow(thrust_w * s(0), 2);
   w.roll_pitch = rp * rp;
-  w.yaw = std::pow(yaw_w * s[3], 2);
+  w.yaw = std::pow(yaw_w * s(3), 2);
   // Relative to the smallest weight, as the allocator's default (1e-6 against yaw's 1).
   w.regularization = 1e-6 * std::min({w.thrust, w.roll_pitch, w.yaw});
   return w;
@@ -218,14 +211,26 @@ RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omeg
   return out;
 }
 
+bool RecoveryLaw::consider(int law, const Mat3& R, const Vec3& omega_B, double v_z,
+                           const RotorVec& f_now, double lost_m, double give_up_loss_m,
+                           RecoveryPrediction* best) {
+  // A rollout that has lost more than the best so far cannot win: stopped there.
+  const double bound =
+      (best->law >= 0 ? std::min(give_up_loss_m, best->loss_m) : give_up_loss_m) - lost_m;
+  if (!(bound > 0.0)) return false;
+  RecoveryPrediction p = predict(law, R, omega_B, v_z, f_now, bound);
+  if (p.law >= 0) {
+    p.loss_m += lost_m;
+    if (best->law < 0 || p.loss_m < best->loss_m) *best = p;
+  }
+  return true;
+}
+
 RecoveryPrediction RecoveryLaw::choose(const Mat3& R, const Vec3& omega_B, double v_z,
                                        const RotorVec& f_now, double give_up_loss_m) {
   RecoveryPrediction best;
   for (int l = 0; l < familySize(); ++l) {
-    // A rollout that has lost more than the best so far cannot win: stopped there.
-    const double bound = best.law >= 0 ? std::min(give_up_loss_m, best.loss_m) : give_up_loss_m;
-    const RecoveryPrediction p = predict(l, R, omega_B, v_z, f_now, bound);
-    if (p.law >= 0 && (best.law < 0 || p.loss_m < best.loss_m)) best = p;
+    if (!consider(l, R, omega_B, v_z, f_now, 0.0, give_up_loss_m, &best)) break;
   }
   return best;
 }

@@ -23,6 +23,10 @@ struct AllocationWeights {
   double regularization = 1e-6;  ///< eps: picks one solution when several are optimal
 };
 
+/// s_k: the largest |axis k| of [T; M_B] the rotors can produce (thrust in [0, f_max] each):
+/// the scale the prioritised allocation normalises residuals by.
+Vec4 axisRanges(const Vehicle& vehicle);
+
 /// Parses "prioritized" / "pseudo_inverse_clip"; throws std::invalid_argument otherwise.
 AllocationMethod allocationMethodFromString(const char* name);
 const char* toString(AllocationMethod m);

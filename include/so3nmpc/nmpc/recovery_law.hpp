@@ -115,6 +115,11 @@ class RecoveryLaw {
   RecoveryPrediction predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,
                              const RotorVec& f_now,
                              double give_up_loss_m = std::numeric_limits<double>::infinity());
+  /// One step of a choice: rolls law `law` out, bounded by give_up_loss_m and by *best (losses
+  /// counted with lost_m already gone), and makes it *best if it loses less. False, with nothing
+  /// rolled out, once no law can do better any more. Allocation-free.
+  bool consider(int law, const Mat3& R, const Vec3& omega_B, double v_z, const RotorVec& f_now,
+                double lost_m, double give_up_loss_m, RecoveryPrediction* best);
   /// The family member that loses the least, among those losing at most give_up_loss_m
   /// (law = -1 if none levels within rollout_s). Rollouts stop once they lose more than the
   /// best so far.
