@@ -170,7 +170,7 @@ BENCHMARK(BM_ControllerUpdate)
     ->Unit(benchmark::kMicrosecond);
 
 /// The whole controller step through repeated recoveries from sweep case 206's start (104 deg,
-/// spinning at 3.7 rad/s): the spin target, the recovery law's choice spread over four steps
+/// spinning at 3.7 rad/s): the spin target, the recovery law's choice spread over six steps
 /// (six rollouts each and the best so far again, which flies meanwhile), its commands, then the
 /// NMPC again.
 void BM_ControllerUpdateRecoveryLaw(benchmark::State& state) {
@@ -187,7 +187,7 @@ BENCHMARK(BM_ControllerUpdateRecoveryLaw)
     ->Unit(benchmark::kMicrosecond);
 
 /// The recovery law's whole choice (nmpc/recovery_law.hpp) in one call, as RecoveryLaw::choose
-/// makes it (the controller spreads it over four steps): the 24 rollouts of up to 2 s from sweep
+/// makes it (the controller spreads it over six steps): the 32 rollouts of up to 2 s from sweep
 /// case 206's start (104 deg, (-9.2, 11.2, -3.7) rad/s), each stopped once
 /// it loses more than the best so far or than the trusted 4.5 m; and one command of the law.
 void BM_RecoveryLawChoose(benchmark::State& state) {
@@ -208,7 +208,7 @@ void BM_RecoveryLawChoose(benchmark::State& state) {
     samples.push_back(d);
   }
   report(state, &samples);
-  state.SetLabel("recovery law: choose (24 rollouts)");
+  state.SetLabel("recovery law: choose (32 rollouts)");
 }
 BENCHMARK(BM_RecoveryLawChoose)->UseManualTime()->Iterations(200)->Unit(benchmark::kMicrosecond);
 

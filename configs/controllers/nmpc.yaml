@@ -242,15 +242,17 @@ governor:
     step_deg: 75.0
 
 # The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
-# start inside the gates below (once per governor engagement), 24 simple feedback laws on the
-# rigid body are rolled out on the model; the one that loses the least altitude is flown
+# start inside the gates below (once per governor engagement), 32 simple feedback laws on the
+# rigid body (8 of them carrying a turn away from up on the long way, past its lowest point)
+# are rolled out on the model; the one that loses the least altitude is flown
 # instead of the NMPC if its rollout levels (tilt under exit_tilt_deg, sinking under 5 cm/s)
 # within rollout_s having lost at most max_predicted_loss_m. Below exit_tilt_deg the NMPC and
 # its governor take over again, as they do if the flight loses 1 m more than that or is not
 # level 0.5 s after the predicted time. Tilted beyond 90 deg and
 # spinning at 3-6 rad/s about b3 the NMPC's 50 ms horizon brakes the roll/pitch turn the best
-# recoveries keep (sweep case 206: 5.60 m lost from a 30 m hover, 2.69 m with the law); on most
-# spins the NMPC is better, hence the rollout's guard.
+# recoveries keep (sweep case 206: 5.60 m lost from a 30 m hover, 2.20 m with the law; case
+# 573, turning away: 6.18 m, 2.81 m the long way); on most spins the NMPC is better, hence the
+# rollout's guard.
 recovery_law:
   enabled: true
   max_predicted_loss_m: 4.5
@@ -264,8 +266,9 @@ recovery_law:
   exit_tilt_deg: 20.0
   rollout_s: 2.0
   rollout_step_s: 0.005
-  # Rollouts per control step while choosing: 24 laws in 4 steps, the best so far rolled out
-  # again each step from where the vehicle is and flown meanwhile.
+  # Rollouts per control step while choosing: 32 laws (24 the short way, 8 the long way over
+  # the bottom) in 6 steps, the best so far rolled out again each step from where the vehicle
+  # is and flown meanwhile.
   laws_per_step: 6
 
 # 0: measured from the state estimates' time stamps.

@@ -310,6 +310,7 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
     // otherwise, the NMPC flies.
     recovery_phase_ = RecoveryPhase::kChoosing;
     recovery_next_ = 0;
+    recovery_long_way_ = true;
     recovery_z0_ = est.p_W.z();
     recovery_prediction_ = RecoveryPrediction{};
     info_.recovery_prediction = recovery_prediction_;
@@ -324,15 +325,19 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
       // count from where the choice began.
       const double lost = std::max(0.0, recovery_z0_ - est.p_W.z());
       RecoveryPrediction best;
+      // The law flying carries its long-way latch into its rollout; the others start afresh.
+      const int flying_law = recovery_prediction_.law;
       const auto consider = [&](int law) {
         return recovery_.consider(law, est.R_WB, est.omega_B, est.v_W.z(), last_command_, lost,
-                                  rs.max_predicted_loss_m, &best);
+                                  rs.max_predicted_loss_m, &best,
+                                  law == flying_law ? recovery_long_way_ : true);
       };
       bool more = recovery_prediction_.law < 0 || consider(recovery_prediction_.law);
       const int end = std::min(recovery_.familySize(), recovery_next_ + rs.laws_per_step);
       for (; more && recovery_next_ < end; ++recovery_next_) {
         if (recovery_next_ != recovery_prediction_.law) more = consider(recovery_next_);
       }
+      if (best.law != flying_law) recovery_long_way_ = true;
       recovery_prediction_ = best;
       recovery_flown_s_ = 0.0;
       if (!more || recovery_next_ >= recovery_.familySize())
@@ -356,7 +361,8 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
   info_.recovery_law = flying ? recovery_prediction_.law : -1;
   if (recovery_phase_ != RecoveryPhase::kIdle) info_.recovery_prediction = recovery_prediction_;
   if (!flying) return;
-  cmd->thrust_N = recovery_.command(recovery_prediction_.law, est.R_WB, est.omega_B, est.v_W.z());
+  cmd->thrust_N = recovery_.command(recovery_prediction_.law, est.R_WB, est.omega_B, est.v_W.z(),
+                                    &recovery_long_way_);
   cmd->recovery_law = true;
 }
 
@@ -380,6 +386,7 @@ void NmpcAttitudeController::reset() {
   solver_.reset();
   recovery_phase_ = RecoveryPhase::kIdle;
   recovery_prediction_ = RecoveryPrediction{};
+  recovery_long_way_ = true;
   last_command_ = RotorVec::Constant(vehicle_->rotorCount(), vehicle_->hoverThrustPerRotor());
   have_target_ = false;
   have_last_t_ = false;

@@ -34,8 +34,9 @@ AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
 
 std::vector<RecoveryLawGains> defaultRecoveryFamily() {
   std::vector<RecoveryLawGains> f;
-  // The law that won most often on the 1003-case sweep (k_p 4, c 0.6, w_y 1, cancelled) comes
-  // first, so the choice's bound on the rollouts is tight early.
+  // The law that won most often on the 1003-case sweep before the long way was added (k_p 4,
+  // c 0.6, w_y 1, cancelled) comes first, so the choice's bound on the rollouts is tight early;
+  // the long-way laws (which now win case 206 as well) come last: not re-ordered, not measured.
   for (double kp : {4.0, 8.0})
     for (double c : {0.6, 0.3})
       for (double wy : {1.0, 6.0, 30.0})
@@ -47,6 +48,17 @@ std::vector<RecoveryLawGains> defaultRecoveryFamily() {
           g.cancel_gyroscopic = gyro;
           f.push_back(g);
         }
+  // The long way (see RecoveryLawGains::long_way_gain), at w_y = 1.
+  for (double kp : {4.0, 8.0})
+    for (double c : {0.6, 0.3})
+      for (bool gyro : {true, false}) {
+        RecoveryLawGains g;
+        g.kp_per_s = kp;
+        g.rate_fraction = c;
+        g.cancel_gyroscopic = gyro;
+        g.long_way_gain = 1.15;
+        f.push_back(g);
+      }
   return f;
 }
 
@@ -88,6 +100,11 @@ std::string validate(const RecoveryLawSettings& s) {
         return e.str();
       }
     }
+    if (!(g.long_way_gain == 0.0 || (g.long_way_gain >= 1.0 && g.long_way_gain <= 3.0))) {
+      e << "recovery_law.family[" << i << "].long_way_gain must be 0 or in [1, 3], got "
+        << g.long_way_gain;
+      return e.str();
+    }
     if (g.rate_fraction > 1.0) {
       e << "recovery_law.family[" << i << "].rate_fraction must be <= 1, got "
         << g.rate_fraction;
@@ -121,7 +138,8 @@ RecoveryLaw::RecoveryLaw(const Vehicle& vehicle, const RecoveryLawSettings& s)
   alpha_max_ = std::min(std::min(M_max_(0), M_max_(1)) / std::max(J(0, 0), J(1, 1)), 200.0);
 }
 
-RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, double v_z) {
+RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, double v_z,
+                                     bool* long_way) {
   const std::size_t l = static_cast<std::size_t>(law);
   const RecoveryLawGains& g = family_[l];
   const Vec3 e(-u.y(), u.x(), 0.0);  // e3 x u: turning about it brings b3 to u
@@ -132,7 +150,15 @@ RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, doubl
   double rate = std::min(g.kp_per_s * theta, std::sqrt(2.0 * g.rate_fraction * alpha_max_ * theta));
   if (g.cancel_gyroscopic)
     rate = std::min(rate, g.rate_fraction * alpha_max_ / std::max(std::abs(w.z()), 1e-3));
-  const Vec3 w_des = rate * axis;
+  Vec3 w_des = rate * axis;
+  // The long way: below the horizon and turning away from up, carry the turn on past its
+  // lowest point; once that ends, never again in this flight of the law.
+  if (g.long_way_gain > 0.0 && *long_way) {
+    if (u.z() < 0.0 && w.dot(axis) < 0.0)
+      w_des = g.long_way_gain * Vec3(w.x(), w.y(), 0.0);
+    else
+      *long_way = false;
+  }
   const Mat3& J = vehicle_->inertia();
   Vec3 M = g.cancel_gyroscopic
                ? Vec3(J * (g.kd_per_s * (w_des - w) - w.cross(w_des)) + w.cross(J * w))
@@ -147,7 +173,8 @@ RotorVec RecoveryLaw::commandFromUp(int law, const Vec3& u, const Vec3& w, doubl
   return (T > 0.0 ? thrusting_[l] : coasting_[l]).allocate(Vec4(T, M.x(), M.y(), M.z()));
 }
 
-RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, double v_z) {
+RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, double v_z,
+                              bool* long_way) {
   if (law < 0 || law >= familySize() || !R.allFinite() || !omega_B.allFinite() ||
       !std::isfinite(v_z)) {
     // Never expected (the caller checks); the bounded, moment-free hover share.
@@ -155,11 +182,14 @@ RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, doubl
         RotorVec::Constant(vehicle_->rotorCount(), vehicle_->hoverThrustPerRotor())
             .cwiseMin(vehicle_->fMax()));
   }
-  return commandFromUp(law, R.transpose() * Vec3::UnitZ(), omega_B, v_z);
+  bool open = true;
+  return commandFromUp(law, R.transpose() * Vec3::UnitZ(), omega_B, v_z,
+                       long_way != nullptr ? long_way : &open);
 }
 
 RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,
-                                        const RotorVec& f_now, double give_up_loss_m) {
+                                        const RotorVec& f_now, double give_up_loss_m,
+                                        bool long_way) {
   RecoveryPrediction out;
   if (law < 0 || law >= familySize() || !R.allFinite() || !omega_B.allFinite() ||
       !std::isfinite(v_z) || !f_now.allFinite() || f_now.size() != vehicle_->rotorCount())
@@ -181,7 +211,7 @@ RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omeg
   double z = 0.0, vz = v_z, z_low = 0.0;
   const int steps = static_cast<int>(std::ceil(settings_.rollout_s / dt - 1e-9));
   for (int k = 0; k < steps; ++k) {
-    const RotorVec cmd = commandFromUp(law, u, w, vz);
+    const RotorVec cmd = commandFromUp(law, u, w, vz, &long_way);
     for (int s = 0; s < sub; ++s) {
       for (int i = 0; i < f.size(); ++i) f(i) = cmd(i) + (f(i) - cmd(i)) * (cmd(i) > f(i) ? eu : ed);
       w += h * (J_inv * (Am * f - w.cross(J * w)));
@@ -213,12 +243,12 @@ RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omeg
 
 bool RecoveryLaw::consider(int law, const Mat3& R, const Vec3& omega_B, double v_z,
                            const RotorVec& f_now, double lost_m, double give_up_loss_m,
-                           RecoveryPrediction* best) {
+                           RecoveryPrediction* best, bool long_way) {
   // A rollout that has lost more than the best so far cannot win: stopped there.
   const double bound =
       (best->law >= 0 ? std::min(give_up_loss_m, best->loss_m) : give_up_loss_m) - lost_m;
   if (!(bound > 0.0)) return false;
-  RecoveryPrediction p = predict(law, R, omega_B, v_z, f_now, bound);
+  RecoveryPrediction p = predict(law, R, omega_B, v_z, f_now, bound, long_way);
   if (p.law >= 0) {
     p.loss_m += lost_m;
     if (best->law < 0 || p.loss_m < best->loss_m) *best = p;

@@ -161,13 +161,15 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
   }
 }
 
-// Tilted beyond 90 deg and spinning at 3.7-5.6 rad/s about b3 (cases 206, 429 and 437 of the
-// default 1003-case sweep), the NMPC under the spin target brakes the roll/pitch turn and
-// crashed from 5 m (5.60, 5.03 and 6.47 m lost from a 30 m hover); a recovery law whose rollout
-// recovers within 4.5 m flies instead (measured from 30 m: 2.69, 3.62 and 3.37 m).
+// Tilted beyond 90 deg and spinning at 3.5-5.6 rad/s about b3 (cases 206, 429 and 437 of the
+// default 1003-case sweep; 573, 633 and 786 turning away from up), the NMPC under the spin
+// target brakes the roll/pitch turn and crashed from 5 m (5.60, 5.03, 6.47, 6.18, 5.44 and
+// 6.63 m lost from a 30 m hover); a recovery law whose rollout recovers within 4.5 m flies
+// instead, for the last three one that carries the turn on the long way (measured from 30 m:
+// 2.20, 3.62, 3.05, 2.81, 3.48 and 3.51 m; without the long-way laws the last three crash).
 TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   auto c = makeController("nmpc", firefly());
-  for (const int i : {206, 429, 437}) {
+  for (const int i : {206, 429, 437, 573, 633, 786}) {
     RunResult run;
     const OneCase k = flySweepCase(*c, i, 1000, &run);
     int law_steps = 0;
@@ -184,6 +186,17 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   off.nmpc->recovery_law.enabled = false;
   auto without = makeController("nmpc", firefly(), off);
   EXPECT_FALSE(flySweepCase(*without, 206, 1000).result.success);
+  // The long way is what brings 573, 633 and 786 home: the family's 24 short-way laws alone do
+  // not.
+  ControllerConfig short_way;
+  short_way.nmpc = nmpc::NmpcControllerSettings{};
+  std::vector<nmpc::RecoveryLawGains> family = nmpc::defaultRecoveryFamily();
+  family.resize(24);
+  for (const nmpc::RecoveryLawGains& g : family) ASSERT_EQ(g.long_way_gain, 0.0);
+  short_way.nmpc->recovery_law.family = family;
+  auto short_only = makeController("nmpc", firefly(), short_way);
+  for (const int i : {573, 633, 786})
+    EXPECT_FALSE(flySweepCase(*short_only, i, 1000).result.success) << "case " << i;
 }
 
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103

@@ -142,6 +142,7 @@ class NmpcAttitudeController final : public AttitudeController {
   int recovery_next_ = 0;        ///< the next law to roll out while choosing
   double recovery_z0_ = 0.0;     ///< altitude when the choice began [m]
   double recovery_flown_s_ = 0.0;  ///< time the chosen law has flown [s]
+  bool recovery_long_way_ = true;  ///< the flying law may still take the long way
   static constexpr double kLawAbortLoss_m = 1.0;
   static constexpr double kLawAbortTime_s = 0.5;
   RecoveryPrediction recovery_prediction_;  ///< the best so far; the chosen one once flying

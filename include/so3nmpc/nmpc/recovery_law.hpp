@@ -5,8 +5,8 @@
 // engagement), the one that loses the least altitude flown directly if its rollout recovers
 // within a trusted loss; the NMPC takes over again near level. The rollout scores the law flown
 // until level and no longer sinking, while the controller hands back at exit_tilt_rad, sinking
-// or not: the NMPC's cascade arrests the rest of the sink (case 206: 0.6 m of the 3.25 m the
-// chosen law's rollout predicts come after the hand-back).
+// or not: the NMPC's cascade arrests the rest of the sink (case 206, before the long-way laws:
+// 0.6 m of the 3.25 m the chosen law's rollout predicted came after the hand-back).
 //
 // Why. Tilted beyond 90 deg and spinning at 3-6 rad/s about b3, the least-loss recoveries
 // (tools/recovery_floor.py) keep their roll/pitch rate and let the gyroscopic coupling brake the
@@ -22,6 +22,18 @@
 //   omega_des = a min(k_p theta, sqrt(2 c alpha_max theta) [, c alpha_max / |omega_z|]),
 //     a = (e3 x u) / |e3 x u|: a rate that turns b3 up with a bang-bang bound, slower while
 //     spinning if the gyroscopic term is cancelled (so the turn is one the rotors can hold);
+//   the long way (long_way_gain g_l >= 1): from the law's start, while b3 is below the horizon
+//     and the rate turns it away from up (omega . a < 0),
+//     omega_des = g_l (omega_x, omega_y, 0) instead: the turn is carried on (a little faster)
+//     past its lowest point and comes up the other side, the way the least-loss recoveries go
+//     (tools/recovery_floor.py on case 573, 134 deg turning away at 7.4 rad/s with 3.5 rad/s of
+//     spin: on past 169 deg with one rotor on, level at 0.6 s, 2.25 m), where braking the turn
+//     first costs the time the thrust points down. Once that ends the law is a short-way one for
+//     good (a latch the caller carries): a turn that comes up and is tipped back down through
+//     the horizon by the gyroscopic terms must not be carried down again. (A turn away that
+//     is slow carries on slowly, with the thrust off: from 110-170 deg at 0.05-0.5 rad/s such a
+//     law never levels; its rollout says so and it is not chosen. A 0.3 rad/s margin on the
+//     turn rate lost case 633, which starts turning away at 0.8 rad/s across 8.2 rad/s.);
 //   M = J (k_d (omega_des - omega) - omega x omega_des) + omega x J omega   (cancelled), or
 //   M = k_d J (omega_des - omega)   (momentum damping: the gyroscopic terms are left to act),
 //     each component clipped to what the rotors give about that axis;
@@ -47,6 +59,10 @@ struct RecoveryLawGains {
   double kv_per_s = 8.0;
   double yaw_weight = 1.0;     ///< w_y
   bool cancel_gyroscopic = true;
+  /// g_l: 0 = off, else in [1, 3]: from the start, below the horizon and turning away from up,
+  /// the law flies g_l times its roll/pitch rate on (the long way round) instead of braking it
+  /// (below 1 it would brake the turn with the thrust off and never level).
+  double long_way_gain = 0.0;
 };
 
 struct RecoveryLawSettings {
@@ -73,17 +89,21 @@ struct RecoveryLawSettings {
   /// Command interval of the rollout [s] (held, as the control loop holds its commands); the
   /// dynamics are integrated in substeps of at most 1 ms.
   double rollout_step_s = 0.005;
-  /// The controller rolls out this many laws per control step while choosing (the family of 24
-  /// takes 4 steps, ~1 ms each), plus the best so far again from that step's state; the best so
-  /// far flies meanwhile (law 0, the most frequent winner, is in the first step).
+  /// The controller rolls out this many laws per control step while choosing (the family of 32
+  /// takes 6 steps, ~1 ms each), plus the best so far again from that step's state; the best so
+  /// far flies meanwhile (law 0, the most frequent winner before the long-way laws, is in the
+  /// first step).
   int laws_per_step = 6;
   /// The candidate laws: empty = defaultRecoveryFamily().
   std::vector<RecoveryLawGains> family;
 };
 
-/// The 24 laws: k_p in {4, 8}, c in {0.6, 0.3}, w_y in {1, 6, 30}, cancellation on and off,
+/// The 32 laws: k_p in {4, 8}, c in {0.6, 0.3}, w_y in {1, 6, 30}, cancellation on and off,
 /// k_d = 15, k_v = 8 (the family tools/recovery_floor.py starts from, its two values of k_d and
-/// k_v narrowed to the ones that won).
+/// k_v narrowed to the ones that won); then the same k_p, c and cancellation at w_y = 1 the
+/// long way, g_l = 1.15 (measured on the 1003-case sweep, each law flown from 30 m on cases
+/// 573, 633 and 786: g_l = 1.0 leaves 633 at 5.4 m, 1.3 leaves 786 at 6.6 m, 1.15 gets all three
+/// within 3.6 m).
 std::vector<RecoveryLawGains> defaultRecoveryFamily();
 
 /// Empty if usable, else a message naming the field and value.
@@ -106,20 +126,25 @@ class RecoveryLaw {
   int familySize() const { return static_cast<int>(family_.size()); }
 
   /// Rotor thrusts of law `law` for attitude R, body rate omega, vertical speed v_z [m/s].
-  /// Finite and inside [f_min, f_max]; allocation-free.
-  RotorVec command(int law, const Mat3& R, const Vec3& omega_B, double v_z);
+  /// *long_way (true when the law starts): the long way may still be taken; set false once it
+  /// has ended (or never applied), for good. Null: as at the law's start. Finite and inside
+  /// [f_min, f_max]; allocation-free.
+  RotorVec command(int law, const Mat3& R, const Vec3& omega_B, double v_z,
+                   bool* long_way = nullptr);
 
-  /// Rolls law `law` out from (R, omega, v_z) with the rotors at `f_now`: the loss and time if
-  /// it levels within rollout_s, else (or once it has lost more than give_up_loss_m) law = -1.
-  /// Allocation-free.
+  /// Rolls law `law` out from (R, omega, v_z) with the rotors at `f_now` and the long-way latch
+  /// at `long_way` (see command): the loss and time if it levels within rollout_s, else (or
+  /// once it has lost more than give_up_loss_m) law = -1. Allocation-free.
   RecoveryPrediction predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,
                              const RotorVec& f_now,
-                             double give_up_loss_m = std::numeric_limits<double>::infinity());
+                             double give_up_loss_m = std::numeric_limits<double>::infinity(),
+                             bool long_way = true);
   /// One step of a choice: rolls law `law` out, bounded by give_up_loss_m and by *best (losses
   /// counted with lost_m already gone), and makes it *best if it loses less. False, with nothing
   /// rolled out, once no law can do better any more. Allocation-free.
   bool consider(int law, const Mat3& R, const Vec3& omega_B, double v_z, const RotorVec& f_now,
-                double lost_m, double give_up_loss_m, RecoveryPrediction* best);
+                double lost_m, double give_up_loss_m, RecoveryPrediction* best,
+                bool long_way = true);
   /// The family member that loses the least, among those losing at most give_up_loss_m
   /// (law = -1 if none levels within rollout_s). Rollouts stop once they lose more than the
   /// best so far.
@@ -127,7 +152,8 @@ class RecoveryLaw {
                             double give_up_loss_m = std::numeric_limits<double>::infinity());
 
  private:
-  RotorVec commandFromUp(int law, const Vec3& up_B, const Vec3& omega_B, double v_z);
+  RotorVec commandFromUp(int law, const Vec3& up_B, const Vec3& omega_B, double v_z,
+                         bool* long_way);
 
   const Vehicle* vehicle_;
   RecoveryLawSettings settings_;

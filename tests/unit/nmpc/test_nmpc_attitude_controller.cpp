@@ -283,8 +283,9 @@ TEST(NmpcAttitudeController, TheRecoveryLawFliesWhatItsRolloutRecovers) {
   Vec12 x = packAttitude(case206(), kCase206Rate);
   RotorCommand cmd = c.update(estimate(attitudeOf(x), rateOf(x)), target());
   ASSERT_TRUE(cmd.spin_target);
-  // The 24 rollouts take 4 steps of 6 (laws_per_step); the best so far flies from the first.
-  const int choosing = (24 + c.settings().recovery_law.laws_per_step - 1) /
+  // The 32 rollouts take 6 steps of 6 (laws_per_step); the best so far flies from the first.
+  const int laws = static_cast<int>(defaultRecoveryFamily().size());
+  const int choosing = (laws + c.settings().recovery_law.laws_per_step - 1) /
                        c.settings().recovery_law.laws_per_step;
   EXPECT_TRUE(cmd.recovery_law);
   ASSERT_GE(c.lastStep().recovery_law, 0);

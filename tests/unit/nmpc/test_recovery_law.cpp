@@ -1,7 +1,8 @@
-// RecoveryLaw: the law's command (bounded, finite, turning b3 up, hover when level), its
-// rollout (agrees with an independent integration of the same law, levels from upside down
-// with a plausible loss), the choice (the least loss of the family), the settings' validation,
-// and no heap allocation.
+// RecoveryLaw: the law's command (bounded, finite, turning b3 up, hover when level; the long
+// way carrying a turn away on, once), its rollout (agrees with an independent integration of
+// the same law, levels from upside down with a plausible loss), the choice (the least loss of
+// the family; the long way where the short way cannot), the settings' validation, and no heap
+// allocation.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -35,7 +36,7 @@ Mat3 case206() {
 
 TEST(RecoveryLaw, CommandsAreBoundedAndFiniteEverywhere) {
   RecoveryLaw law(firefly(), {});
-  ASSERT_EQ(law.familySize(), 24);
+  ASSERT_EQ(law.familySize(), 32);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   for (int i = 0; i < 200; ++i) {
@@ -90,7 +91,7 @@ TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
   RecoveryLaw law(firefly(), s);
   const Vec3 w0(-9.204, 11.176, -3.714);
   const VehicleParams& p = firefly().params();
-  for (const int l : {0, 7, 23}) {
+  for (const int l : {0, 7, 23, 26, 29, 31}) {
     const RecoveryPrediction pr = law.predict(l, case206(), w0, 0.0, RotorVec::Constant(6, 2.5179));
     ASSERT_EQ(pr.law, l);
     Mat3 R = case206();
@@ -99,8 +100,9 @@ TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
     double z = 0.0, vz = 0.0, low = 0.0, t_level = -1.0;
     const double h = 0.001;
     RotorVec held = f;
+    bool long_way = true;  // the latch, carried as the controller carries it
     for (int k = 0; k < 3000 && t_level < 0.0; ++k) {
-      if (k % 5 == 0) held = law.command(l, R, w, vz);  // held for the 5 ms control period
+      if (k % 5 == 0) held = law.command(l, R, w, vz, &long_way);  // held for the 5 ms period
       for (int i = 0; i < 6; ++i) {
         const double tau = held(i) > f(i) ? p.motor_tau_up_s : p.motor_tau_down_s;
         f(i) = held(i) + (f(i) - held(i)) * std::exp(-h / tau);
@@ -119,6 +121,79 @@ TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
     EXPECT_NEAR(pr.loss_m, -low, 0.02) << "law " << l;
     EXPECT_NEAR(pr.time_s, t_level, 0.011) << "law " << l;
   }
+}
+
+// The long way (long_way_gain): below the horizon and turning away from up, a long-way law
+// carries the turn on where its short-way twin (the same k_p, c and cancellation at w_y = 1)
+// brakes it, and takes the spin about b3 out as its twin does; above the horizon or turning
+// toward up the two command the same, and once the long way has ended the law stays its twin.
+TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
+  RecoveryLaw law(firefly(), {});
+  const std::vector<RecoveryLawGains> fam = defaultRecoveryFamily();
+  const auto moment = [&](int l, const Mat3& R, const Vec3& w) {
+    return Vec3(firefly().wrench(law.command(l, R, w, 0.0)).tail<3>());
+  };
+  for (int l = 24; l < 32; ++l) {
+    const RecoveryLawGains& g = fam[static_cast<std::size_t>(l)];
+    ASSERT_GT(g.long_way_gain, 1.0) << "law " << l;
+    // Its twin among the short-way laws: the same k_p, c and cancellation at w_y = 1.
+    int twin = -1;
+    for (int k = 0; k < 24; ++k) {
+      const RecoveryLawGains& h = fam[static_cast<std::size_t>(k)];
+      if (h.kp_per_s == g.kp_per_s && h.rate_fraction == g.rate_fraction &&
+          h.cancel_gyroscopic == g.cancel_gyroscopic && h.yaw_weight == g.yaw_weight)
+        twin = k;
+    }
+    ASSERT_GE(twin, 0) << "law " << l;
+    // Rolled 150 deg about body x: turning about -x takes b3 up again, about +x further away.
+    const Mat3 R = so3::exp(Vec3(150.0 * M_PI / 180.0, 0, 0));
+    const Vec3 away(5.0, 0.0, 0.0);  // R^T e3 has u_y > 0: e3 x u along -x, so +x turns away
+    const Vec3 u = R.transpose() * Vec3::UnitZ();
+    ASSERT_LT(Vec3(-u.y(), u.x(), 0.0).dot(away), 0.0);
+    EXPECT_GT(moment(l, R, away).x(), 0.1) << "law " << l << ": the turn away is not carried on";
+    EXPECT_LT(moment(twin, R, away).x(), -0.1) << "law " << twin << ": the turn is not braked";
+    // With a spin about b3 as well: the spin is not carried on (its yaw moment opposes it).
+    const Vec3 spinning(5.0, 0.0, 3.0);
+    EXPECT_LT(moment(l, R, spinning).z(), -1e-3) << "law " << l;
+    // Turning toward up, or above the horizon: as its twin.
+    const auto same = [&](const Mat3& Ra, const Vec3& w) {
+      return law.command(l, Ra, w, 0.0).isApprox(law.command(twin, Ra, w, 0.0), 1e-12);
+    };
+    EXPECT_TRUE(same(R, -away)) << "law " << l;
+    EXPECT_TRUE(same(so3::exp(Vec3(M_PI / 3.0, 0, 0)), away)) << "law " << l;
+    // The latch: once the long way has ended (here: turning toward up), a turn away below the
+    // horizon is braked like the twin's, for good; while it holds, it stays open.
+    bool open = true;
+    law.command(l, R, away, 0.0, &open);
+    EXPECT_TRUE(open) << "law " << l;
+    law.command(l, R, -away, 0.0, &open);
+    EXPECT_FALSE(open) << "law " << l;
+    EXPECT_TRUE(law.command(l, R, away, 0.0, &open).isApprox(law.command(twin, R, away, 0.0),
+                                                              1e-12))
+        << "law " << l;
+    EXPECT_FALSE(open);
+  }
+}
+
+// What the long way is for: sweep case 573 (1003-case sweep, seed 1), 134 deg from up turning
+// away at 7.4 rad/s with 3.5 rad/s of spin, crashed from 5 m under the NMPC and every short-way
+// law; carried on over the bottom it levels within the trusted loss.
+TEST(RecoveryLaw, TheLongWayRecoversATurnAwayTheShortWayCannot) {
+  RecoveryLaw law(firefly(), {});
+  const Mat3 R = Eigen::Quaterniond(0.3412379208, -0.01688964332, 0.9202179063, -0.190972318)
+                     .normalized()
+                     .toRotationMatrix();
+  const Vec3 w(-1.299285939, 7.280011518, 3.519318814);
+  const RotorVec f = RotorVec::Constant(6, 2.5179);
+  double short_best = 1e9, long_best = 1e9;
+  for (int l = 0; l < law.familySize(); ++l) {
+    const RecoveryPrediction p = law.predict(l, R, w, 0.0, f);
+    if (p.law < 0) continue;
+    (l < 24 ? short_best : long_best) = std::min(l < 24 ? short_best : long_best, p.loss_m);
+  }
+  EXPECT_GT(short_best, 4.5);
+  EXPECT_LT(long_best, 3.5);
+  EXPECT_GE(law.choose(R, w, 0.0, f).law, 24);
 }
 
 TEST(RecoveryLaw, FromUpsideDownItLevelsWithAPlausibleLoss) {
@@ -185,7 +260,18 @@ TEST(RecoveryLaw, BadSettingsAreNamed) {
   s.family[3].kd_per_s = 15.0;
   s.family[5].rate_fraction = 1.5;
   EXPECT_NE(msg(s).find("recovery_law.family[5].rate_fraction"), std::string::npos);
+  s.family[5].rate_fraction = 0.6;
+  s.family[7].long_way_gain = -1.0;
+  EXPECT_NE(msg(s).find("recovery_law.family[7].long_way_gain"), std::string::npos);
+  s.family[7].long_way_gain = NAN;
+  EXPECT_NE(msg(s).find("recovery_law.family[7].long_way_gain"), std::string::npos);
+  s.family[7].long_way_gain = 0.5;  // would brake the turn with the thrust off
+  EXPECT_NE(msg(s).find("recovery_law.family[7].long_way_gain"), std::string::npos);
+  s.family[7].long_way_gain = 3.5;
+  EXPECT_NE(msg(s).find("recovery_law.family[7].long_way_gain"), std::string::npos);
   EXPECT_THROW(RecoveryLaw(firefly(), s), std::invalid_argument);
+  s.family[7].long_way_gain = 1.0;
+  EXPECT_EQ(msg(s), "");
 }
 
 TEST(RecoveryLaw, CommandPredictAndChooseDoNotAllocate) {
