@@ -218,7 +218,8 @@ void BM_RecoveryLawCommand(benchmark::State& state) {
   const Vec3 w(-9.204, 11.176, -3.714);
   int l = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(law.command(l, R, w, -1.0));
+    bool long_way = true;
+    benchmark::DoNotOptimize(law.command(l, R, w, -1.0, &long_way));
     l = (l + 1) % law.familySize();
   }
   state.SetLabel("recovery law: one command");

@@ -182,9 +182,9 @@ RotorVec RecoveryLaw::command(int law, const Mat3& R, const Vec3& omega_B, doubl
         RotorVec::Constant(vehicle_->rotorCount(), vehicle_->hoverThrustPerRotor())
             .cwiseMin(vehicle_->fMax()));
   }
-  bool open = true;
+  bool unused = false;  // a null latch: the short way
   return commandFromUp(law, R.transpose() * Vec3::UnitZ(), omega_B, v_z,
-                       long_way != nullptr ? long_way : &open);
+                       long_way != nullptr ? long_way : &unused);
 }
 
 RecoveryPrediction RecoveryLaw::predict(int law, const Mat3& R, const Vec3& omega_B, double v_z,

@@ -126,11 +126,11 @@ class RecoveryLaw {
   int familySize() const { return static_cast<int>(family_.size()); }
 
   /// Rotor thrusts of law `law` for attitude R, body rate omega, vertical speed v_z [m/s].
-  /// *long_way (true when the law starts): the long way may still be taken; set false once it
-  /// has ended (or never applied), for good. Null: as at the law's start. Finite and inside
-  /// [f_min, f_max]; allocation-free.
-  RotorVec command(int law, const Mat3& R, const Vec3& omega_B, double v_z,
-                   bool* long_way = nullptr);
+  /// *long_way, the latch of the law being flown (true when it starts): the long way may still
+  /// be taken; set false once it has ended (or never applied), for good. A law chosen anew
+  /// starts with its own open latch, as its rollout did. Finite and inside [f_min, f_max];
+  /// allocation-free.
+  RotorVec command(int law, const Mat3& R, const Vec3& omega_B, double v_z, bool* long_way);
 
   /// Rolls law `law` out from (R, omega, v_z) with the rotors at `f_now` and the long-way latch
   /// at `long_way` (see command): the loss and time if it levels within rollout_s, else (or

@@ -3,6 +3,7 @@
 // engagement, reset, timings, and no heap allocation in update().
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -337,6 +338,58 @@ TEST(NmpcAttitudeController, TheRecoveryLawFliesWhatItsRolloutRecovers) {
 // than the trusted loss already gone while choosing, no law is flown; flying, a rotor failure, a
 // reset or a flight that leaves its prediction by more than 1 m of altitude hand back to the
 // NMPC.
+// The long-way latch (nmpc/recovery_law.hpp) is the flown law's: the command flown and the
+// re-rollout of the law flying carry it, a law chosen anew starts with its own open latch, as
+// its rollout did. Checked against a RecoveryLaw of the same settings fed the same states: case
+// 573's attitude, its rate turning away from up, once reversed (which ends the long way of the
+// law flying), then away again, with the choice spread over one law per step.
+TEST(NmpcAttitudeController, TheLongWayLatchIsCarriedAsTheRolloutsCarryIt) {
+  NmpcControllerSettings s;
+  const std::vector<RecoveryLawGains> fam = defaultRecoveryFamily();
+  s.recovery_law.family.clear();
+  for (const RecoveryLawGains& g : fam)
+    if (g.long_way_gain > 0.0) s.recovery_law.family.push_back(g);
+  ASSERT_EQ(s.recovery_law.family.size(), 8u);
+  s.recovery_law.laws_per_step = 1;
+  NmpcAttitudeController c(firefly(), s);
+  RecoveryLaw ref(firefly(), s.recovery_law);
+  const Mat3 R = Eigen::Quaterniond(0.3412379208, -0.01688964332, 0.9202179063, -0.190972318)
+                     .normalized()
+                     .toRotationMatrix();
+  const Vec3 away(-1.299285939, 7.280011518, 3.519318814);
+  const Vec3 toward(-away.x(), -away.y(), away.z());
+  bool latch = true;
+  int prev = -1, flown = 0, rerolled = 0, latch_closed_while_choosing = 0;
+  RotorVec last = RotorVec::Constant(6, firefly().hoverThrustPerRotor());
+  for (int i = 0; i < 10; ++i) {
+    const Vec3& w = i == 2 ? toward : away;
+    const RotorCommand cmd = c.update(estimate(R, w), target());
+    const int law = c.lastStep().recovery_law;
+    if (cmd.recovery_law) {
+      ASSERT_GE(law, 0);
+      if (law != prev) {
+        latch = true;
+      } else {
+        const RecoveryPrediction p =
+            ref.predict(law, R, w, 0.0, last, s.recovery_law.max_predicted_loss_m, latch);
+        EXPECT_NEAR(p.loss_m, c.lastStep().recovery_prediction.loss_m, 1e-9) << "step " << i;
+        ++rerolled;
+      }
+      const RotorVec expected = ref.command(law, R, w, 0.0, &latch);
+      EXPECT_TRUE(cmd.thrust_N.isApprox(expected, 1e-12)) << "step " << i << " law " << law;
+      if (!latch && i < 8) ++latch_closed_while_choosing;
+      ++flown;
+      prev = law;
+    } else {
+      prev = -1;
+    }
+    last = cmd.thrust_N;
+  }
+  EXPECT_GT(flown, 3);
+  EXPECT_GT(rerolled, 0);
+  EXPECT_GT(latch_closed_while_choosing, 0);  // the script does reach the latch
+}
+
 TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHolds) {
   const auto at = [](double z) {
     StateEstimate e = estimate(case206(), kCase206Rate);

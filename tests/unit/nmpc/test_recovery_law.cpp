@@ -22,6 +22,12 @@ const Vehicle& firefly() {
   return v;
 }
 
+// A law's command at its start (the long-way latch open), as the controller's first step of it.
+RotorVec firstCommand(RecoveryLaw& law, int l, const Mat3& R, const Vec3& w, double v_z) {
+  bool long_way = true;
+  return law.command(l, R, w, v_z, &long_way);
+}
+
 bool inBounds(const RotorVec& f) {
   return f.allFinite() && (f.array() >= firefly().params().f_min_N - 1e-9).all() &&
          (f.array() <= firefly().params().f_max_N + 1e-9).all();
@@ -43,25 +49,27 @@ TEST(RecoveryLaw, CommandsAreBoundedAndFiniteEverywhere) {
     const Mat3 R = so3::exp(Vec3(u(rng), u(rng), u(rng)) * 3.0);
     const Vec3 w(15 * u(rng), 15 * u(rng), 15 * u(rng));
     for (int l = 0; l < law.familySize(); ++l)
-      EXPECT_TRUE(inBounds(law.command(l, R, w, 3.0 * u(rng)))) << i << " law " << l;
+      EXPECT_TRUE(inBounds(firstCommand(law, l, R, w, 3.0 * u(rng)))) << i << " law " << l;
   }
   // Exactly upside down, and unusable inputs: still a bounded command.
-  EXPECT_TRUE(inBounds(law.command(0, so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), 0.0)));
-  EXPECT_TRUE(inBounds(law.command(0, Mat3::Constant(NAN), Vec3::Zero(), 0.0)));
-  EXPECT_TRUE(inBounds(law.command(0, Mat3::Identity(), Vec3::Zero(), NAN)));
-  EXPECT_TRUE(inBounds(law.command(99, Mat3::Identity(), Vec3::Zero(), 0.0)));
+  EXPECT_TRUE(inBounds(firstCommand(law, 0, so3::exp(Vec3(M_PI, 0, 0)), Vec3::Zero(), 0.0)));
+  EXPECT_TRUE(inBounds(firstCommand(law, 0, Mat3::Constant(NAN), Vec3::Zero(), 0.0)));
+  EXPECT_TRUE(inBounds(firstCommand(law, 0, Mat3::Identity(), Vec3::Zero(), NAN)));
+  EXPECT_TRUE(inBounds(firstCommand(law, 99, Mat3::Identity(), Vec3::Zero(), 0.0)));
 }
 
 TEST(RecoveryLaw, LevelAndAtRestItHovers) {
   RecoveryLaw law(firefly(), {});
   for (int l = 0; l < law.familySize(); ++l) {
-    const Vec4 w = firefly().wrench(law.command(l, Mat3::Identity(), Vec3::Zero(), 0.0));
+    const Vec4 w = firefly().wrench(firstCommand(law, l, Mat3::Identity(), Vec3::Zero(), 0.0));
     EXPECT_NEAR(w(0), firefly().mass() * kGravity, 1e-6) << "law " << l;
     EXPECT_LT(w.tail<3>().norm(), 1e-6) << "law " << l;
   }
   // Sinking it asks for more, climbing for less (k_v).
-  const double sink = firefly().wrench(law.command(0, Mat3::Identity(), Vec3::Zero(), -1.0))(0);
-  const double climb = firefly().wrench(law.command(0, Mat3::Identity(), Vec3::Zero(), 1.0))(0);
+  const double sink =
+      firefly().wrench(firstCommand(law, 0, Mat3::Identity(), Vec3::Zero(), -1.0))(0);
+  const double climb =
+      firefly().wrench(firstCommand(law, 0, Mat3::Identity(), Vec3::Zero(), 1.0))(0);
   EXPECT_GT(sink, firefly().mass() * kGravity + 1.0);
   EXPECT_LT(climb, firefly().mass() * kGravity - 1.0);
 }
@@ -71,11 +79,13 @@ TEST(RecoveryLaw, TheMomentTurnsB3BackUp) {
   // Rolled +60 deg about body x (b3 leaning toward -y): the moment rolls back (negative x),
   // pitched +60 deg about y: back about -y. Beyond 90 deg no collective is asked for.
   for (int l = 0; l < law.familySize(); ++l) {
-    const Vec4 roll = firefly().wrench(law.command(l, so3::exp(Vec3(1.05, 0, 0)), Vec3::Zero(), 0));
+    const Vec4 roll =
+        firefly().wrench(firstCommand(law, l, so3::exp(Vec3(1.05, 0, 0)), Vec3::Zero(), 0));
     EXPECT_LT(roll(1), -0.1) << "law " << l;
-    const Vec4 pitch = firefly().wrench(law.command(l, so3::exp(Vec3(0, 1.05, 0)), Vec3::Zero(), 0));
+    const Vec4 pitch =
+        firefly().wrench(firstCommand(law, l, so3::exp(Vec3(0, 1.05, 0)), Vec3::Zero(), 0));
     EXPECT_LT(pitch(2), -0.1) << "law " << l;
-    const RotorVec f_down = law.command(l, so3::exp(Vec3(2.4, 0, 0)), Vec3::Zero(), 0);
+    const RotorVec f_down = firstCommand(law, l, so3::exp(Vec3(2.4, 0, 0)), Vec3::Zero(), 0);
     EXPECT_LT(firefly().wrench(f_down)(1), -0.1) << "law " << l;
     // Only the rotors the moment needs: the others off.
     EXPECT_NEAR(f_down.minCoeff(), firefly().params().f_min_N, 1e-6) << "law " << l;
@@ -131,7 +141,7 @@ TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
   RecoveryLaw law(firefly(), {});
   const std::vector<RecoveryLawGains> fam = defaultRecoveryFamily();
   const auto moment = [&](int l, const Mat3& R, const Vec3& w) {
-    return Vec3(firefly().wrench(law.command(l, R, w, 0.0)).tail<3>());
+    return Vec3(firefly().wrench(firstCommand(law, l, R, w, 0.0)).tail<3>());
   };
   for (int l = 24; l < 32; ++l) {
     const RecoveryLawGains& g = fam[static_cast<std::size_t>(l)];
@@ -157,7 +167,7 @@ TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
     EXPECT_LT(moment(l, R, spinning).z(), -1e-3) << "law " << l;
     // Turning toward up, or above the horizon: as its twin.
     const auto same = [&](const Mat3& Ra, const Vec3& w) {
-      return law.command(l, Ra, w, 0.0).isApprox(law.command(twin, Ra, w, 0.0), 1e-12);
+      return firstCommand(law, l, Ra, w, 0.0).isApprox(firstCommand(law, twin, Ra, w, 0.0), 1e-12);
     };
     EXPECT_TRUE(same(R, -away)) << "law " << l;
     EXPECT_TRUE(same(so3::exp(Vec3(M_PI / 3.0, 0, 0)), away)) << "law " << l;
@@ -168,7 +178,7 @@ TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
     EXPECT_TRUE(open) << "law " << l;
     law.command(l, R, -away, 0.0, &open);
     EXPECT_FALSE(open) << "law " << l;
-    EXPECT_TRUE(law.command(l, R, away, 0.0, &open).isApprox(law.command(twin, R, away, 0.0),
+    EXPECT_TRUE(law.command(l, R, away, 0.0, &open).isApprox(firstCommand(law, twin, R, away, 0.0),
                                                               1e-12))
         << "law " << l;
     EXPECT_FALSE(open);
@@ -279,7 +289,7 @@ TEST(RecoveryLaw, CommandPredictAndChooseDoNotAllocate) {
   const Vec3 w(-9.204, 11.176, -3.714);
   const RotorVec f = RotorVec::Constant(6, 2.5179);
   so3nmpc::testing::AllocationGuard guard;
-  RotorVec c = law.command(3, case206(), w, -1.0);
+  RotorVec c = firstCommand(law, 3, case206(), w, -1.0);
   const RecoveryPrediction p = law.choose(case206(), w, 0.0, f);
   EXPECT_EQ(guard.count(), 0u);
   EXPECT_TRUE(inBounds(c));
