@@ -251,7 +251,7 @@ governor:
 # level 0.5 s after the predicted time. Tilted beyond 90 deg and
 # spinning at 3-6 rad/s about b3 the NMPC's 50 ms horizon brakes the roll/pitch turn the best
 # recoveries keep (sweep case 206: 5.60 m lost from a 30 m hover, 2.20 m with the law; case
-# 573, turning away: 6.18 m, 2.81 m the long way); on most spins the NMPC is better, hence the
+# 573, turning away: 6.18 m, 2.64 m the long way); on most spins the NMPC is better, hence the
 # rollout's guard.
 recovery_law:
   enabled: true

@@ -33,10 +33,7 @@ AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
 }  // namespace
 
 std::vector<RecoveryLawGains> defaultRecoveryFamily() {
-  std::vector<RecoveryLawGains> f;
-  // The law that won most often on the 1003-case sweep before the long way was added (k_p 4,
-  // c 0.6, w_y 1, cancelled) comes first, so the choice's bound on the rollouts is tight early;
-  // the long-way laws (which now win case 206 as well) come last: not re-ordered, not measured.
+  std::vector<RecoveryLawGains> short_way, long_way;
   for (double kp : {4.0, 8.0})
     for (double c : {0.6, 0.3})
       for (double wy : {1.0, 6.0, 30.0})
@@ -46,7 +43,7 @@ std::vector<RecoveryLawGains> defaultRecoveryFamily() {
           g.rate_fraction = c;
           g.yaw_weight = wy;
           g.cancel_gyroscopic = gyro;
-          f.push_back(g);
+          short_way.push_back(g);
         }
   // The long way (see RecoveryLawGains::long_way_gain), at w_y = 1.
   for (double kp : {4.0, 8.0})
@@ -57,8 +54,18 @@ std::vector<RecoveryLawGains> defaultRecoveryFamily() {
         g.rate_fraction = c;
         g.cancel_gyroscopic = gyro;
         g.long_way_gain = 1.15;
-        f.push_back(g);
+        long_way.push_back(g);
       }
+  // The order is the choice's (laws_per_step at a time, the best so far flying meanwhile):
+  // first the short-way law that won most often on the 1003-case sweep before the long way
+  // (k_p 4, c 0.6, w_y 1, cancelled), so the bound on the rollouts is tight early, then its
+  // long-way twin without the cancellation, so a turn away is carried on from the first step
+  // (after last: 1003-case sweep 892, 320 crashing, 573 / 633 / 437 from 30 m 2.81 / 3.48 /
+  // 3.05 m; second: 893, 320 home, 2.64 / 2.97 / 2.75 m), then the rest in order.
+  std::vector<RecoveryLawGains> f = {short_way[0], long_way[1]};
+  f.insert(f.end(), short_way.begin() + 1, short_way.end());
+  f.push_back(long_way[0]);
+  f.insert(f.end(), long_way.begin() + 2, long_way.end());
   return f;
 }
 

@@ -166,7 +166,7 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
 // target brakes the roll/pitch turn and crashed from 5 m (5.60, 5.03, 6.47, 6.18, 5.44 and
 // 6.63 m lost from a 30 m hover); a recovery law whose rollout recovers within 4.5 m flies
 // instead, for the last three one that carries the turn on the long way (measured from 30 m:
-// 2.20, 3.62, 3.05, 2.81, 3.48 and 3.51 m; without the long-way laws the last three crash).
+// 2.20, 3.62, 2.75, 2.64, 2.97 and 3.41 m; without the long-way laws the last three crash).
 TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   auto c = makeController("nmpc", firefly());
   for (const int i : {206, 429, 437, 573, 633, 786}) {
@@ -190,9 +190,10 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   // not.
   ControllerConfig short_way;
   short_way.nmpc = nmpc::NmpcControllerSettings{};
-  std::vector<nmpc::RecoveryLawGains> family = nmpc::defaultRecoveryFamily();
-  family.resize(24);
-  for (const nmpc::RecoveryLawGains& g : family) ASSERT_EQ(g.long_way_gain, 0.0);
+  std::vector<nmpc::RecoveryLawGains> family;
+  for (const nmpc::RecoveryLawGains& g : nmpc::defaultRecoveryFamily())
+    if (g.long_way_gain == 0.0) family.push_back(g);
+  ASSERT_EQ(family.size(), 24u);
   short_way.nmpc->recovery_law.family = family;
   auto short_only = makeController("nmpc", firefly(), short_way);
   for (const int i : {573, 633, 786})

@@ -91,19 +91,20 @@ struct RecoveryLawSettings {
   double rollout_step_s = 0.005;
   /// The controller rolls out this many laws per control step while choosing (the family of 32
   /// takes 6 steps, ~1 ms each), plus the best so far again from that step's state; the best so
-  /// far flies meanwhile (law 0, the most frequent winner before the long-way laws, is in the
-  /// first step).
+  /// far flies meanwhile (laws 0 and 1, see defaultRecoveryFamily, are in the first step).
   int laws_per_step = 6;
   /// The candidate laws: empty = defaultRecoveryFamily().
   std::vector<RecoveryLawGains> family;
 };
 
-/// The 32 laws: k_p in {4, 8}, c in {0.6, 0.3}, w_y in {1, 6, 30}, cancellation on and off,
-/// k_d = 15, k_v = 8 (the family tools/recovery_floor.py starts from, its two values of k_d and
-/// k_v narrowed to the ones that won); then the same k_p, c and cancellation at w_y = 1 the
-/// long way, g_l = 1.15 (measured on the 1003-case sweep, each law flown from 30 m on cases
-/// 573, 633 and 786: g_l = 1.0 leaves 633 at 5.4 m, 1.3 leaves 786 at 6.6 m, 1.15 gets all three
-/// within 3.6 m).
+/// The 32 laws: 24 the short way, k_p in {4, 8}, c in {0.6, 0.3}, w_y in {1, 6, 30},
+/// cancellation on and off, k_d = 15, k_v = 8 (the family tools/recovery_floor.py starts from,
+/// its two values of k_d and k_v narrowed to the ones that won); 8 the long way, the same k_p, c
+/// and cancellation at w_y = 1, g_l = 1.15 (cases 573, 633 and 786 of the 1003-case sweep, each
+/// flown from 30 m with all eight at one gain: g_l = 1.0 leaves 633 at 5.4 m, 1.3 leaves 786 at
+/// 6.6 m, 1.15 gets all three within 3.6 m). Law 0 is the short way's most frequent winner
+/// (k_p 4, c 0.6, w_y 1, cancelled), law 1 its long-way twin without the cancellation, so both
+/// ways are rolled out (and can fly) from the choice's first step.
 std::vector<RecoveryLawGains> defaultRecoveryFamily();
 
 /// Empty if usable, else a message naming the field and value.

@@ -101,7 +101,7 @@ TEST(RecoveryLaw, TheRolloutAgreesWithAPlainIntegration) {
   RecoveryLaw law(firefly(), s);
   const Vec3 w0(-9.204, 11.176, -3.714);
   const VehicleParams& p = firefly().params();
-  for (const int l : {0, 7, 23, 26, 29, 31}) {
+  for (const int l : {0, 1, 7, 23, 26, 29, 31}) {
     const RecoveryPrediction pr = law.predict(l, case206(), w0, 0.0, RotorVec::Constant(6, 2.5179));
     ASSERT_EQ(pr.law, l);
     Mat3 R = case206();
@@ -143,15 +143,18 @@ TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
   const auto moment = [&](int l, const Mat3& R, const Vec3& w) {
     return Vec3(firefly().wrench(firstCommand(law, l, R, w, 0.0)).tail<3>());
   };
-  for (int l = 24; l < 32; ++l) {
+  int long_laws = 0;
+  for (int l = 0; l < law.familySize(); ++l) {
     const RecoveryLawGains& g = fam[static_cast<std::size_t>(l)];
-    ASSERT_GT(g.long_way_gain, 1.0) << "law " << l;
+    if (g.long_way_gain == 0.0) continue;
+    ++long_laws;
     // Its twin among the short-way laws: the same k_p, c and cancellation at w_y = 1.
     int twin = -1;
-    for (int k = 0; k < 24; ++k) {
+    for (int k = 0; k < law.familySize(); ++k) {
       const RecoveryLawGains& h = fam[static_cast<std::size_t>(k)];
-      if (h.kp_per_s == g.kp_per_s && h.rate_fraction == g.rate_fraction &&
-          h.cancel_gyroscopic == g.cancel_gyroscopic && h.yaw_weight == g.yaw_weight)
+      if (h.long_way_gain == 0.0 && h.kp_per_s == g.kp_per_s &&
+          h.rate_fraction == g.rate_fraction && h.cancel_gyroscopic == g.cancel_gyroscopic &&
+          h.yaw_weight == g.yaw_weight)
         twin = k;
     }
     ASSERT_GE(twin, 0) << "law " << l;
@@ -183,6 +186,7 @@ TEST(RecoveryLaw, TheLongWayCarriesATurnAwayOn) {
         << "law " << l;
     EXPECT_FALSE(open);
   }
+  EXPECT_EQ(long_laws, 8);
 }
 
 // What the long way is for: sweep case 573 (1003-case sweep, seed 1), 134 deg from up turning
@@ -195,15 +199,20 @@ TEST(RecoveryLaw, TheLongWayRecoversATurnAwayTheShortWayCannot) {
                      .toRotationMatrix();
   const Vec3 w(-1.299285939, 7.280011518, 3.519318814);
   const RotorVec f = RotorVec::Constant(6, 2.5179);
+  const std::vector<RecoveryLawGains> fam = defaultRecoveryFamily();
+  const auto long_way = [&](int l) { return fam[static_cast<std::size_t>(l)].long_way_gain > 0.0; };
   double short_best = 1e9, long_best = 1e9;
   for (int l = 0; l < law.familySize(); ++l) {
     const RecoveryPrediction p = law.predict(l, R, w, 0.0, f);
     if (p.law < 0) continue;
-    (l < 24 ? short_best : long_best) = std::min(l < 24 ? short_best : long_best, p.loss_m);
+    double& best = long_way(l) ? long_best : short_best;
+    best = std::min(best, p.loss_m);
   }
   EXPECT_GT(short_best, 4.5);
   EXPECT_LT(long_best, 3.5);
-  EXPECT_GE(law.choose(R, w, 0.0, f).law, 24);
+  const int chosen = law.choose(R, w, 0.0, f).law;
+  ASSERT_GE(chosen, 0);
+  EXPECT_TRUE(long_way(chosen)) << "law " << chosen;
 }
 
 TEST(RecoveryLaw, FromUpsideDownItLevelsWithAPlausibleLoss) {
