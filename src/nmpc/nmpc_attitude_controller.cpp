@@ -332,10 +332,10 @@ void NmpcAttitudeController::flyRecoveryLaw(const StateEstimate& est, bool gover
                                   rs.max_predicted_loss_m, &best,
                                   law == flying_law ? recovery_long_way_ : true);
       };
-      bool more = recovery_prediction_.law < 0 || consider(recovery_prediction_.law);
+      bool more = flying_law < 0 || consider(flying_law);
       const int end = std::min(recovery_.familySize(), recovery_next_ + rs.laws_per_step);
       for (; more && recovery_next_ < end; ++recovery_next_) {
-        if (recovery_next_ != recovery_prediction_.law) more = consider(recovery_next_);
+        if (recovery_next_ != flying_law) more = consider(recovery_next_);
       }
       if (best.law != flying_law) recovery_long_way_ = true;
       recovery_prediction_ = best;

@@ -33,29 +33,23 @@ AllocationWeights rawWeights(const Vehicle& v, double thrust_w, double yaw_w) {
 }  // namespace
 
 std::vector<RecoveryLawGains> defaultRecoveryFamily() {
+  const auto gains = [](double kp, double c, double wy, bool gyro, double long_way_gain) {
+    RecoveryLawGains g;
+    g.kp_per_s = kp;
+    g.rate_fraction = c;
+    g.yaw_weight = wy;
+    g.cancel_gyroscopic = gyro;
+    g.long_way_gain = long_way_gain;
+    return g;
+  };
   std::vector<RecoveryLawGains> short_way, long_way;
   for (double kp : {4.0, 8.0})
-    for (double c : {0.6, 0.3})
+    for (double c : {0.6, 0.3}) {
       for (double wy : {1.0, 6.0, 30.0})
-        for (bool gyro : {true, false}) {
-          RecoveryLawGains g;
-          g.kp_per_s = kp;
-          g.rate_fraction = c;
-          g.yaw_weight = wy;
-          g.cancel_gyroscopic = gyro;
-          short_way.push_back(g);
-        }
-  // The long way (see RecoveryLawGains::long_way_gain), at w_y = 1.
-  for (double kp : {4.0, 8.0})
-    for (double c : {0.6, 0.3})
-      for (bool gyro : {true, false}) {
-        RecoveryLawGains g;
-        g.kp_per_s = kp;
-        g.rate_fraction = c;
-        g.cancel_gyroscopic = gyro;
-        g.long_way_gain = 1.15;
-        long_way.push_back(g);
-      }
+        for (bool gyro : {true, false}) short_way.push_back(gains(kp, c, wy, gyro, 0.0));
+      // The long way (see RecoveryLawGains::long_way_gain), at w_y = 1.
+      for (bool gyro : {true, false}) long_way.push_back(gains(kp, c, 1.0, gyro, 1.15));
+    }
   // The order is the choice's (laws_per_step at a time, the best so far flying meanwhile):
   // first the short-way law that won most often on the 1003-case sweep before the long way
   // (k_p 4, c 0.6, w_y 1, cancelled), so the bound on the rollouts is tight early, then its
