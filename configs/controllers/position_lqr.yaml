@@ -22,7 +22,7 @@
 #   max_dt_s                   s                 > 0                0.05
 #   max_position_error_m       m                 > 0 (.inf: none)   1.0
 #   max_feedback_tilt_deg      deg               > 0 (>= 90: none)  12
-#   max_braking_tilt_deg       deg               (0, 90)            30
+#   max_braking_tilt_deg       deg               (0, 90)            45
 #   return_speed_m_s           m/s               >= 0               4.0
 #   return_gain_per_s          1/s               > 0                3.0
 #   return_jerk_m_s3           m/s^3             >= 0 (0: off)      3.0
@@ -81,10 +81,12 @@ max_dt_s: 0.05
 # 1.11 -> 1.13 s, with noise and 5 ms delay 1.44 -> 1.48 s).
 max_position_error_m: 1.0
 max_feedback_tilt_deg: 12.0
-# ... except while braking a speed above that return speed: the bound then rises towards 30 deg
+# ... except while braking a speed above that return speed: the bound then rises towards 45 deg
 # (fully at twice the return speed). A spinning sweep case can throw the vehicle at 10 m/s; at
-# 8 deg of feedback tilt it slid 20-30 m before it could turn back, at 30 deg 6-17 m.
-max_braking_tilt_deg: 30.0
+# 8 deg of feedback tilt it slid 20-30 m before it could turn back, at 30 deg 6-20 m, at 45 deg
+# (the tilt limit: the envelope keeps the vertical thrust first) 6-18 m, and the one case then
+# still out when its 10 s window closed (937, thrown 20 m at 16.8 rad/s of yaw) is home.
+max_braking_tilt_deg: 45.0
 # Beyond the clip radius the flight back cruises: it tracks a speed toward the reference that
 # rises from the 1.6 m/s return speed by what half the feedback tilt's acceleration can brake
 # before the clip radius, up to 4 m/s, with a velocity gain of 3/s (blended into the LQR's over

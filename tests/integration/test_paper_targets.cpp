@@ -131,9 +131,10 @@ OneCase flySweepCase(Controller& c, int i, int random_cases = 100, RunResult* ru
   return {k, runSweepCase(k, s, o, firefly(), c, run)};
 }
 
-// Thrown 12-16 m off by a spinning start (cases 21, 45, 62, 78 and 88; 13.4, 12.2, 14.5, 14.6 and
-// 16.2 m), the vehicle is home within the 10 s window: the position loop's shaped way back
-// (return_speed_m_s, 3/4 of max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases
+// Thrown 10-15 m off by a spinning start (cases 21, 45, 62, 78 and 88; 12.2, 10.5, 13.4, 12.9 and
+// 14.7 m, braking at up to 45 deg; 13.4, 12.2, 14.5, 14.6 and 16.2 m at 30 deg), the vehicle is
+// home within the 10 s window: the position loop's shaped way back (return_speed_m_s, 3/4 of
+// max_feedback_tilt's acceleration). At an 8 deg feedback tilt cases
 // 21, 62 and 88 were still flying home when the window closed (0.82 m/s, 1.09 m and 1.32 m off),
 // and 78 too; 45 was home. (Cases 25 and 84 were the far ones here, 11-12 m, before the
 // governor's spin target, now 8.0 and 6.7 m; case 77, 12.1 m, is thrown 10.9 m since the coast
@@ -143,7 +144,7 @@ TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
   for (const int i : {21, 45, 62, 78, 88}) {
     const SweepCaseResult r = flySweepCase(*c, i).result;
     EXPECT_TRUE(r.success) << "case " << i << ": " << r.failure;
-    EXPECT_GT(r.metrics.max_position_error_m, 11.0) << "case " << i << " is no longer a far one";
+    EXPECT_GT(r.metrics.max_position_error_m, 10.0) << "case " << i << " is no longer a far one";
   }
 }
 

@@ -65,8 +65,12 @@ struct PositionLqrSettings {
   /// v_back = K_pos / K_vel x max_position_error_m (fully at 2 v_back): a vehicle thrown at
   /// 10 m/s (a spinning sweep case) brakes instead of sliding 30 m at the feedback tilt, while
   /// the return flight itself stays level. In (0, pi/2), used up to max_tilt_rad; at or below
-  /// max_feedback_tilt_rad: off.
-  double max_braking_tilt_rad = 30.0 * M_PI / 180.0;
+  /// max_feedback_tilt_rad: off. 45 deg (the tilt limit; the thrust envelope keeps the vertical
+  /// first, so the braking gets what the sink leaves): at 30 deg case 937 of the 1003-case
+  /// sweep (16.8 rad/s of yaw) slid 20.3 m and was still 1.3 m out when the 10 s window closed;
+  /// at 45 deg it slides 18.4 m and is home (sweep 893 -> 894, noisy 886 -> 887, none lost; the
+  /// farthest thrown cases 1.5-1.7 m less far, 0.07 m more altitude lost at most).
+  double max_braking_tilt_rad = 45.0 * M_PI / 180.0;
   /// Horizontal cruise speed of the flight back from beyond max_position_error_m [m/s]. Far out,
   /// the loop tracks a speed toward the reference that rises from v_back at the clip radius as
   /// sqrt(v_back^2 + 2 a d) (a: half of what max_feedback_tilt_rad gives; d: the distance beyond
