@@ -87,6 +87,10 @@
 #       min_rate_rad_s               rad/s         > 0                    3
 #       exit_angle_deg               deg           [0, 180)               20
 #       step_deg                     deg           (0, 90)                75
+#     sink:
+#       max_tilt_deg                 deg           [0, 90) (0 = off)      30
+#       min_spin_rad_s               rad/s         >= 0                   2
+#       max_cross_rate_rad_s         rad/s         >= 0                   3
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -240,6 +244,20 @@ governor:
     min_rate_rad_s: 3.0
     exit_angle_deg: 20.0
     step_deg: 75.0
+  # Full collective while sinking near level in a yaw spin (SinkCollective in
+  # nmpc/reference_governor.hpp): with b3 within max_tilt_deg of up, the position loop asking
+  # for (nearly) all the thrust, |omega_z| >= min_spin_rad_s and the roll/pitch rate at most
+  # max_cross_rate_rad_s, every node's U_ss is every rotor at f_max, so the NMPC levels the last
+  # degrees only as far as pulling rotors off full thrust is worth it, instead of flying the
+  # plan's bang-bang moments out of the collective. 1003-case sweep: 894 -> 898 home, none lost,
+  # 332 cases lose less altitude (29.8 m in all); noisy 887 -> 891; seed 2 897 -> 903; without the spin gate (0) the low-yaw cases
+  # lose more (100-case sweep: case 99 2.9 -> 4.2 m), without the cross-rate gate (1e9) case 449
+  # swings out to 37 deg and crashes (895: 5 gained, 4 lost); flip_recovery, spiral and the
+  # squares unchanged.
+  sink:
+    max_tilt_deg: 30.0
+    min_spin_rad_s: 2.0
+    max_cross_rate_rad_s: 3.0
 
 # The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
 # start inside the gates below (once per governor engagement), 32 simple feedback laws on the

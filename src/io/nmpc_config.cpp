@@ -119,7 +119,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
                 "saving_reversal_fraction", "saving_boost_fraction", "saving_boost_band_deg",
                 "coast_start_angle_deg", "coast_end_angle_deg", "coast_rate_rad_s",
                 "coast_repeat_rate_rad_s",
-                "coast_thrust_fraction", "input_weight_factor", "half_turn", "spin"});
+                "coast_thrust_fraction", "input_weight_factor", "half_turn", "spin", "sink"});
   ifPresent(n, path, "enabled", [&](auto& v, auto& f) { s->enabled = rd.boolean(v, f); });
   ifPresent(n, path, "engage_angle_deg",
             [&](auto& v, auto& f) { s->engage_angle_rad = rd.number(v, f) * kDeg; });
@@ -215,6 +215,16 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
               [&](auto& v, auto& f) { t.exit_angle_rad = rd.number(v, f) * kDeg; });
     ifPresent(h, hp, "step_deg", [&](auto& v, auto& f) { t.step_rad = rd.number(v, f) * kDeg; });
   });
+  ifPresent(n, path, "sink", [&](const YAML::Node& h, const std::string& hp) {
+    rd.checkMap(h, hp, {"max_tilt_deg", "min_spin_rad_s", "max_cross_rate_rad_s"});
+    nmpc::SinkCollective& t = s->sink;
+    ifPresent(h, hp, "max_tilt_deg",
+              [&](auto& v, auto& f) { t.max_tilt_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "min_spin_rad_s",
+              [&](auto& v, auto& f) { t.min_spin_rad_s = rd.number(v, f); });
+    ifPresent(h, hp, "max_cross_rate_rad_s",
+              [&](auto& v, auto& f) { t.max_cross_rate_rad_s = rd.number(v, f); });
+  });
 }
 
 void readRecoveryLaw(const Reader& rd, const YAML::Node& n, nmpc::RecoveryLawSettings* s) {
@@ -273,6 +283,7 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"half_turn.boost_band_rad", "half_turn.boost_band_deg"},
                             {"spin.exit_angle_rad", "spin.exit_angle_deg"},
                             {"spin.step_rad", "spin.step_deg"},
+                            {"sink.max_tilt_rad", "sink.max_tilt_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"recovery_law.exit_tilt_rad", "recovery_law.exit_tilt_deg"},

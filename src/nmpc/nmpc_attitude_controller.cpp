@@ -182,6 +182,12 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       // The saving schedule's collective is a request the moments come before: ask the thrust
       // cost for what the allocation delivers, or it pulls against U_ss.
       if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
+      if (plan_.full_collective) {
+        // Sinking near level in a spin: the NMPC trades full thrust for attitude itself.
+        p.u_ss = f_max_;
+        p.thrust_N = f_max_.sum();
+        p.input_weight_scale = 1.0;
+      }
       if (plan_.spin_target) {
         // That collective, without the path's moments (see SpinTarget).
         p.R_d = plan_.R_spin;

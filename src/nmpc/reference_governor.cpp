@@ -73,6 +73,19 @@ std::string spinError(const SpinTarget& p) {
   return e.str();
 }
 
+/// The same for the sink collective (prefixed sink.).
+std::string sinkError(const SinkCollective& p) {
+  std::ostringstream e;
+  if (!(std::isfinite(p.max_tilt_rad) && p.max_tilt_rad >= 0.0 && p.max_tilt_rad < 0.5 * M_PI)) {
+    e << "sink.max_tilt_rad must be in [0, pi/2), got " << p.max_tilt_rad;
+  } else if (!(std::isfinite(p.min_spin_rad_s) && p.min_spin_rad_s >= 0.0)) {
+    e << "sink.min_spin_rad_s must be >= 0, got " << p.min_spin_rad_s;
+  } else if (!(std::isfinite(p.max_cross_rate_rad_s) && p.max_cross_rate_rad_s >= 0.0)) {
+    e << "sink.max_cross_rate_rad_s must be >= 0, got " << p.max_cross_rate_rad_s;
+  }
+  return e.str();
+}
+
 }  // namespace
 
 std::string validate(const GovernorSettings& s) {
@@ -144,7 +157,9 @@ std::string validate(const GovernorSettings& s) {
   }
   if (e.tellp() != 0) return e.str();
   const std::string half_turn = halfTurnError(s.half_turn);
-  return half_turn.empty() ? spinError(s.spin) : half_turn;
+  if (!half_turn.empty()) return half_turn;
+  const std::string spin = spinError(s.spin);
+  return spin.empty() ? sinkError(s.sink) : spin;
 }
 
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,
@@ -366,6 +381,12 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     }
   }
   coasting_ = coast;
+  // Sinking near level in a spin (SinkCollective): full collective on every node.
+  const SinkCollective& sk = settings_.sink;
+  const bool full_collective =
+      sk.max_tilt_rad > 0.0 && wants_all && R(2, 2) > std::cos(sk.max_tilt_rad) &&
+      !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
+      omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s;
   // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
   // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
   // input weight would leave it under-damped.
@@ -375,6 +396,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     overshoot_ = false;  // the coast holds the rate: no approach to latch
     out->nodes = N_ + 1;
     out->spin_target = spinning_ = false;
+    out->full_collective = full_collective;
     out->theta_tilt = theta_t;
     out->psi = 0.0;
     for (int k = 0; k <= N_; ++k) {
@@ -516,6 +538,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   }
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
   out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
+  out->full_collective = full_collective && !out->spin_target;
   return true;
 }
 

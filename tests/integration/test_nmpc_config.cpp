@@ -99,6 +99,10 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(u.min_rate_rad_s, v.min_rate_rad_s));
   EXPECT_TRUE(near(u.exit_angle_rad, v.exit_angle_rad));
   EXPECT_TRUE(near(u.step_rad, v.step_rad));
+  const nmpc::SinkCollective &sa = g.sink, &sb = h.sink;
+  EXPECT_TRUE(near(sa.max_tilt_rad, sb.max_tilt_rad));
+  EXPECT_TRUE(near(sa.min_spin_rad_s, sb.min_spin_rad_s));
+  EXPECT_TRUE(near(sa.max_cross_rate_rad_s, sb.max_cross_rate_rad_s));
   const nmpc::RecoveryLawSettings &rl = a.recovery_law, &rm = b.recovery_law;
   EXPECT_EQ(rl.enabled, rm.enabled);
   EXPECT_TRUE(near(rl.max_predicted_loss_m, rm.max_predicted_loss_m));
@@ -150,7 +154,8 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
                        acceleration_fraction: 0.7,
                        deceleration_fraction: 0.6, boost_fraction: 1.1, boost_band_deg: 9,
                        braking_lead_s: 0.02, collective_lead_s: 0.03, input_weight_factor: 6},
-           spin: {enabled: false, min_rate_rad_s: 5, exit_angle_deg: 25, step_deg: 45}}
+           spin: {enabled: false, min_rate_rad_s: 5, exit_angle_deg: 25, step_deg: 45},
+           sink: {max_tilt_deg: 20, min_spin_rad_s: 1.5, max_cross_rate_rad_s: 4}}
 recovery_law: {enabled: false, max_predicted_loss_m: 3, max_spin_rad_s: 8, min_tilt_deg: 100,
                exit_tilt_deg: 30,
                rollout_s: 1.5,
@@ -201,6 +206,10 @@ replan_angle_deg: 45
   EXPECT_EQ(sp.min_rate_rad_s, 5.0);
   EXPECT_NEAR(sp.exit_angle_rad, 25 * M_PI / 180, 1e-12);
   EXPECT_NEAR(sp.step_rad, 45 * M_PI / 180, 1e-12);
+  const nmpc::SinkCollective& sk = s.governor.sink;
+  EXPECT_NEAR(sk.max_tilt_rad, 20 * M_PI / 180, 1e-12);
+  EXPECT_EQ(sk.min_spin_rad_s, 1.5);
+  EXPECT_EQ(sk.max_cross_rate_rad_s, 4.0);
   EXPECT_FALSE(s.recovery_law.enabled);
   EXPECT_EQ(s.recovery_law.max_predicted_loss_m, 3.0);
   EXPECT_EQ(s.recovery_law.max_spin_rad_s, 8.0);
@@ -258,6 +267,16 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_NE(e.find("governor.spin.min_rate_rad_s: must be positive"), std::string::npos) << e;
   e = errorOf("governor:\n  spin: {exit_angle_deg: -1}\n");
   EXPECT_NE(e.find("governor.spin.exit_angle_deg"), std::string::npos) << e;
+  e = errorOf("governor:\n  sink:\n    max_tilt_deg: 90\n");
+  EXPECT_NE(e.find("test.yaml:3: governor.sink.max_tilt_deg: must be in [0, pi/2)"),
+            std::string::npos)
+      << e;
+  e = errorOf("governor:\n  sink: {min_spin_rad_s: -1}\n");
+  EXPECT_NE(e.find("governor.sink.min_spin_rad_s: must be >= 0"), std::string::npos) << e;
+  e = errorOf("governor:\n  sink: {max_cross_rate_rad_s: .nan}\n");
+  EXPECT_NE(e.find("max_cross_rate_rad_s"), std::string::npos) << e;
+  e = errorOf("governor:\n  sink: {max_tilt: 10}\n");
+  EXPECT_NE(e.find("max_tilt"), std::string::npos) << e;
   e = errorOf("recovery_law:\n  exit_tilt_deg: 95\n");
   EXPECT_NE(e.find("test.yaml:2: recovery_law.exit_tilt_deg: must be in (0, pi/2)"),
             std::string::npos) << e;

@@ -201,6 +201,26 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
     EXPECT_FALSE(flySweepCase(*short_only, i, 1000).result.success) << "case " << i;
 }
 
+// Level again but still sinking at 5-6 m/s in a yaw spin (cases 210 and 440 of the default
+// 1003-case sweep: 156 and 133 deg, 8.6 and 8.2 rad/s about b3), the plan's levelling moments
+// took the collective down to 19-30 N of 36.8 N for 0.4 s and both crashed from 5 m (5.11 and
+// 5.19 m lost from a 30 m hover); with full collective while sinking near level in a spin
+// (GovernorSettings::sink) they are home (4.82 and 4.99 m from 30 m), and crash without it.
+TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
+  auto c = makeController("nmpc", firefly());
+  ControllerConfig no_sink;
+  no_sink.nmpc = nmpc::NmpcControllerSettings{};
+  no_sink.nmpc->governor.sink.max_tilt_rad = 0.0;
+  auto without = makeController("nmpc", firefly(), no_sink);
+  for (const int i : {210, 440}) {
+    const OneCase k = flySweepCase(*c, i, 1000);
+    EXPECT_LT(k.initial.R_WB(2, 2), -0.5) << "case " << i << " no longer starts beyond 120 deg";
+    EXPECT_GT(std::abs(k.initial.omega_B.z()), 6.0) << "case " << i;
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_FALSE(flySweepCase(*without, i, 1000).result.success) << "case " << i;
+  }
+}
+
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103
 // cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); the 8 others
 // crash, 6 of them where tools/recovery_floor.py finds no schedule losing less than 5.7 m

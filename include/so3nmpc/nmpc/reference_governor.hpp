@@ -113,6 +113,28 @@ struct SpinTarget {
   double step_rad = 75.0 * M_PI / 180.0;
 };
 
+/// Full collective while sinking near level in a yaw spin. Once the tilt is nearly done but the
+/// vehicle still falls (the position loop asks for at least coast_thrust_fraction of the rotors'
+/// sum) and spins about b3, the plan's bang-bang levelling moments, which the prioritised
+/// feed-forward pays for with collective, are what the sink costs: sweep case 440 (133 deg,
+/// 15.5 rad/s) is level at 1.25 s falling at 5.4 m/s and flies the next 0.4 s at 19-30 N of the
+/// 36.8 N while the tilt swings 6-23 deg about level. So while b3 is within max_tilt_rad of world
+/// up (cos of it is the share of the thrust that works against the sink), |omega_z| is at least
+/// min_spin_rad_s and the roll/pitch rate at most max_cross_rate_rad_s (faster, holding full
+/// thrust lets the turn run on past level: case 449 swung out to 37 deg), and no spin target
+/// applies, every node's U_ss is every rotor at f_max and the collective asked is their sum:
+/// the NMPC takes rotors off full thrust only as far as its attitude error is worth it. Without a
+/// spin the plan's own braking is better (flip_recovery and the low-yaw sweep cases lose more
+/// with it). Measured on the 1003-case sweep: 894 -> 898 home (210, 350, 440, 976), none lost,
+/// 332 cases lose less altitude (29.8 m in all), 2 more (by 0.02 m); noisy 887 -> 891; held-out
+/// seed 2 897 -> 903, none lost; flip_recovery, spiral and the squares unchanged. max_tilt_rad
+/// 0: off.
+struct SinkCollective {
+  double max_tilt_rad = 30.0 * M_PI / 180.0;
+  double min_spin_rad_s = 2.0;
+  double max_cross_rate_rad_s = 3.0;
+};
+
 struct GovernorSettings {
   bool enabled = true;
   /// The governor takes over when the geodesic error angle(R^T R_d) (the tilt error, if the
@@ -250,6 +272,7 @@ struct GovernorSettings {
   /// altitude-saving collective only).
   HalfTurnSchedule half_turn;
   SpinTarget spin;
+  SinkCollective sink;
 };
 
 /// Empty if `s` is usable, otherwise a message naming the bad field and its value.
@@ -276,6 +299,8 @@ struct GovernedReference {
   /// above is still planned: its moments set the collective (what they need of it), which the
   /// target keeps, without the moments.
   bool spin_target = false;
+  /// SinkCollective applies: every node's U_ss is every rotor at f_max, the collective their sum.
+  bool full_collective = false;
   Mat3 R_spin = Mat3::Identity();
   Vec3 omega_spin = Vec3::Zero();
 };

@@ -658,6 +658,49 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   }
 }
 
+// Sinking near level in a yaw spin (|T_d| at the position loop's cap, b3 within 30 deg of up,
+// |omega_z| >= 2 rad/s, roll/pitch rate <= 3 rad/s): the plan asks for full collective on every
+// node (SinkCollective); not without the spin, with a faster roll/pitch rate, tilted further,
+// when the position loop asks for less, or with it off.
+TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  AttitudeTarget t = hoverTarget();
+  t.thrust_N = 0.95 * hi.sum();
+  const auto full = [&](double tilt_deg, const Vec3& w, const AttitudeTarget& target,
+                        const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    // Engaged far from b3_d and turning fast (no first coast), then near level.
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0)), Vec3(-6, 0, 6), target, lo, hi, &out));
+    EXPECT_FALSE(out.full_collective);  // 60 deg: too far from up
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, target, lo, hi, &out));
+    return out.full_collective && !out.spin_target;
+  };
+  const Vec3 spin(1.5, -2.0, -5.0);  // 2.5 rad/s across, 5 rad/s about b3
+  EXPECT_TRUE(full(15.0, spin, t));
+  EXPECT_TRUE(full(18.0, spin, t));
+  GovernorSettings narrow;  // (beyond 20 deg the spin target applies to this spin anyway)
+  narrow.sink.max_tilt_rad = 10.0 * kDeg;
+  EXPECT_FALSE(full(15.0, spin, t, narrow));            // beyond max_tilt
+  EXPECT_FALSE(full(15.0, Vec3(1.5, -2.0, -1.0), t));  // spinning slower than 2 rad/s
+  EXPECT_FALSE(full(15.0, Vec3(2.5, -2.5, -5.0), t));  // 3.5 rad/s across
+  AttitudeTarget hover = t;
+  hover.thrust_N = 0.8 * hi.sum();
+  EXPECT_FALSE(full(15.0, spin, hover));  // not asking for (nearly) all of it
+  GovernorSettings off;
+  off.sink.max_tilt_rad = 0.0;
+  EXPECT_FALSE(full(15.0, spin, t, off));
+  GovernorSettings bad;
+  bad.sink.max_tilt_rad = M_PI / 2;
+  EXPECT_NE(validate(bad).find("sink.max_tilt_rad"), std::string::npos);
+  bad = GovernorSettings{};
+  bad.sink.min_spin_rad_s = -1.0;
+  EXPECT_NE(validate(bad).find("sink.min_spin_rad_s"), std::string::npos);
+  bad = GovernorSettings{};
+  bad.sink.max_cross_rate_rad_s = std::nan("");
+  EXPECT_NE(validate(bad).find("sink.max_cross_rate_rad_s"), std::string::npos);
+}
+
 // Nearly level, falling (|T_d| at the position loop's cap) and still engaged by a yaw spin: the
 // plan coasts again (every rotor at f_max, the rates held) whenever the roll/pitch rate is slow,
 // even after the engagement's first coast; not with a faster roll/pitch rate or with it off.
