@@ -14,6 +14,7 @@ option(SO3NMPC_BUILD_TESTS "Build the test suite" ON)
 option(SO3NMPC_BUILD_BENCH "Build the benchmarks" ON)
 option(SO3NMPC_BUILD_APPS "Build the CLI" ON)
 option(SO3NMPC_WITH_IPOPT "Build the Ipopt oracle test" ON)
+option(SO3NMPC_BUILD_TOOLS "Build tools/ (so3nmpc_floor, if Ipopt is found)" ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
@@ -100,6 +101,9 @@ install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/so3nmpc/configs)
 
 if(SO3NMPC_BUILD_APPS)
   add_subdirectory(apps)
+endif()
+if(SO3NMPC_BUILD_TOOLS)
+  add_subdirectory(tools)
 endif()
 if(SO3NMPC_BUILD_TESTS)
   enable_testing()

@@ -61,6 +61,16 @@ if(SO3NMPC_WITH_IPOPT)
       gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS oracle)
     endforeach()
   endif()
+  # tools/floor (so3nmpc_floor, the recovery floor by Ipopt), when tools/ built it.
+  if(TARGET so3nmpc_floor_lib AND TARGET so3nmpc_floor)
+    add_executable(floor_test_recovery_floor floor/test_recovery_floor.cpp)
+    target_link_libraries(floor_test_recovery_floor PRIVATE so3nmpc_floor_lib so3nmpc_model GTest::gtest_main)
+    target_compile_definitions(floor_test_recovery_floor PRIVATE
+      SO3NMPC_CONFIG_DIR="${PROJECT_SOURCE_DIR}/configs"
+      SO3NMPC_FLOOR_EXE="$<TARGET_FILE:so3nmpc_floor>")
+    add_dependencies(floor_test_recovery_floor so3nmpc_floor)
+    gtest_discover_tests(floor_test_recovery_floor DISCOVERY_TIMEOUT 60 PROPERTIES LABELS floor)
+  endif()
 endif()
 
 # find_package(so3nmpc) from another project, against a real install tree.
