@@ -183,7 +183,8 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
       // cost for what the allocation delivers, or it pulls against U_ss.
       if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
       if (plan_.full_collective) {
-        // Sinking near level in a spin: the NMPC trades full thrust for attitude itself.
+        // Sinking near level in a spin: the NMPC trades full thrust for attitude itself, at the
+        // ordinary input weight (the plan's heavier one is for flying its rotor pattern).
         p.u_ss = f_max_;
         p.thrust_N = f_max_.sum();
         p.input_weight_scale = 1.0;

@@ -381,12 +381,15 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
     }
   }
   coasting_ = coast;
-  // Sinking near level in a spin (SinkCollective): full collective on every node.
+  // Sinking near level in a spin (SinkCollective): full collective on every node. Every rotor
+  // working only: with one failed, U_ss = f_max would drive the rotor opposite it, which the
+  // failure mode keeps off.
   const SinkCollective& sk = settings_.sink;
   const bool full_collective =
       sk.max_tilt_rad > 0.0 && wants_all && R(2, 2) > std::cos(sk.max_tilt_rad) &&
       !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
-      omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s;
+      omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s &&
+      allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
   // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
   // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
   // input weight would leave it under-damped.

@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -157,4 +158,30 @@ TEST(FloorCli, InfeasibleHorizonExitsOne) {
   ASSERT_NE(rc, -1);
   EXPECT_TRUE(WIFEXITED(rc));
   EXPECT_EQ(WEXITSTATUS(rc), 1);
+}
+
+TEST(FloorCsv, QuotedFieldsKeepTheirCommas) {
+  const std::vector<std::string> f = splitCsv("937,random,0,\"crashed at t = 1.5 s, low\",1\r");
+  ASSERT_EQ(f.size(), 5u);
+  EXPECT_EQ(f[3], "crashed at t = 1.5 s, low");
+  EXPECT_EQ(f[4], "1");
+}
+
+TEST(FloorCli, BadInputExitsTwoWithoutCrashing) {
+  const std::string exe = SO3NMPC_FLOOR_EXE;
+  const auto rc = [](const std::string& cmd) {
+    const int r = std::system((cmd + " > /dev/null 2>&1").c_str());
+    return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+  };
+  const std::string csv = testing::TempDir() + "floor_short.csv";
+  {
+    std::ofstream o(csv);
+    o << "index,q_w,q_x,q_y,q_z,omega_x_rad_s,omega_y_rad_s,omega_z_rad_s,crashed,altitude_loss_m\n"
+      << "1,1,0\n";
+  }
+  EXPECT_EQ(rc(exe + " --sweep-csv " + csv + " --case 1"), 2);  // a short row
+  EXPECT_EQ(rc(exe + " --quat 1 0 0 0 --dt 0"), 2);
+  EXPECT_EQ(rc(exe + " --quat 1 0 0 0 --starts 0"), 2);
+  EXPECT_EQ(rc(exe + " --bogus"), 2);
+  EXPECT_EQ(rc(exe + " --vehicle " + csv + " --quat 1 0 0 0"), 2);  // not a vehicle file
 }

@@ -353,6 +353,9 @@ Guess logGuess(const FloorModel& model, const Eigen::VectorXd& x0, const std::st
   while (std::getline(in, line)) {
     if (line.empty()) continue;
     const std::vector<std::string> f = splitCsv(line);
+    if (f.size() != hdr.size())
+      throw std::runtime_error(path + ": a row of " + std::to_string(f.size()) +
+                               " fields under a header of " + std::to_string(hdr.size()));
     const double t = std::stod(f[static_cast<std::size_t>(ct)]) - t_event;
     if (t < -1e-9) continue;
     const int k = static_cast<int>(std::floor(t / dt + 1e-9));

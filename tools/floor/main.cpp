@@ -42,9 +42,15 @@ std::vector<Case> readSweep(const std::string& path, const std::vector<int>& wan
                     cw[3] = {col("omega_x_rad_s"), col("omega_y_rad_s"), col("omega_z_rad_s")},
                     cc = col("crashed"), cl = col("altitude_loss_m");
   std::map<int, Case> rows;
+  int line_no = 1;
   while (std::getline(in, line)) {
+    ++line_no;
     if (line.empty()) continue;
     const std::vector<std::string> f = splitCsv(line);
+    if (f.size() != hdr.size())
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": " +
+                               std::to_string(f.size()) + " fields, the header has " +
+                               std::to_string(hdr.size()));
     Case c;
     c.index = std::stoi(f[ci]);
     for (int i = 0; i < 4; ++i) c.q(i) = std::stod(f[cq[i]]);
@@ -110,6 +116,15 @@ int main(int argc, char** argv) {
   }
   set.no_lag = no_lag;
   opt.verbose = verbose;
+  if (!(std::isfinite(set.dt) && set.dt >= 0.001) || !(std::isfinite(set.duration) && set.duration >= set.dt)) {
+    std::fprintf(stderr, "so3nmpc_floor: error: --dt must be >= 0.001 s and --duration >= --dt (got %g, %g)\n",
+                 set.dt, set.duration);
+    return 2;
+  }
+  if (starts < 1 && guess_log.empty()) {
+    std::fprintf(stderr, "so3nmpc_floor: error: --starts must be >= 1 without --guess-log (got %d)\n", starts);
+    return 2;
+  }
 
   std::vector<Case> todo;
   try {
@@ -195,7 +210,7 @@ int main(int argc, char** argv) {
     }
     std::printf("%5d %7.2f %6.2f %6.2f %8.3f %8.3f %9.1e  %-34s %-28s %5d %6.1f%s\n", c.index, tilt,
                 c.w.norm(), c.w(2), loss, L, fviol, guess.c_str(), status.c_str(), iters, secs,
-                !ok ? "  INFEASIBLE: no recovery found within the horizon"
+                !ok ? "  no feasible schedule found (a local solver: not a proof there is none)"
                     : (fviol > 1e-4 ? "  (forward pass violates the end constraints)"
                                     : (loss < start_alt ? "  recoverable" : "")));
     std::fflush(stdout);

@@ -122,10 +122,12 @@ struct SpinTarget {
 /// up (cos of it is the share of the thrust that works against the sink), |omega_z| is at least
 /// min_spin_rad_s and the roll/pitch rate at most max_cross_rate_rad_s (faster, holding full
 /// thrust lets the turn run on past level: case 449 swung out to 37 deg), and no spin target
-/// applies, every node's U_ss is every rotor at f_max and the collective asked is their sum:
-/// the NMPC takes rotors off full thrust only as far as its attitude error is worth it. Without a
-/// spin the plan's own braking is better (flip_recovery and the low-yaw sweep cases lose more
-/// with it). Measured on the 1003-case sweep: 894 -> 898 home (210, 350, 440, 976), none lost,
+/// applies (and every rotor works), every node's U_ss is every rotor at f_max, the collective
+/// asked is their sum and the input weight the ordinary one: the NMPC takes rotors off full
+/// thrust only as far as its attitude error is worth it. Without both gates (spin and cross
+/// rate) the plan's own braking is better on the low-yaw cases (flip_recovery 1.79 -> 1.91 m,
+/// 100-case sweep case 99 2.85 -> 4.19 m); the spin gate alone is not needed for those two
+/// (1.787 m, 2.84 m with min_spin_rad_s 0). Measured on the 1003-case sweep: 894 -> 898 home (210, 350, 440, 976), none lost,
 /// 332 cases lose less altitude (29.8 m in all), 2 more (by 0.02 m); noisy 887 -> 891; held-out
 /// seed 2 897 -> 903, none lost; flip_recovery, spiral and the squares unchanged. max_tilt_rad
 /// 0: off.

@@ -667,14 +667,17 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   AttitudeTarget t = hoverTarget();
   t.thrust_N = 0.95 * hi.sum();
   const auto full = [&](double tilt_deg, const Vec3& w, const AttitudeTarget& target,
-                        const GovernorSettings& s = {}) {
+                        const GovernorSettings& s = {}, const RotorVec& top = RotorVec()) {
+    const RotorVec& f_max = top.size() > 0 ? top : hi;
     ReferenceGovernor g = makeGovernor(s);
     GovernedReference out;
     // Engaged far from b3_d and turning fast (no first coast), then near level.
-    EXPECT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0)), Vec3(-6, 0, 6), target, lo, hi, &out));
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0)), Vec3(-6, 0, 6), target, lo, f_max,
+                       &out));
     EXPECT_FALSE(out.full_collective);  // 60 deg: too far from up
-    EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, target, lo, hi, &out));
-    return out.full_collective && !out.spin_target;
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, target, lo, f_max, &out));
+    EXPECT_FALSE(out.full_collective && out.spin_target) << "never both";
+    return out.full_collective;
   };
   const Vec3 spin(1.5, -2.0, -5.0);  // 2.5 rad/s across, 5 rad/s about b3
   EXPECT_TRUE(full(15.0, spin, t));
@@ -690,6 +693,13 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   GovernorSettings off;
   off.sink.max_tilt_rad = 0.0;
   EXPECT_FALSE(full(15.0, spin, t, off));
+  // A failed rotor: U_ss = f_max would drive the one opposite it.
+  RotorVec failed = hi;
+  failed(0) = 0.0;
+  EXPECT_FALSE(full(15.0, spin, t, {}, failed));
+  // While coasting through level (tilt under 10 deg, roll/pitch slower than 0.5 rad/s) too.
+  EXPECT_TRUE(full(5.0, Vec3(0.3, 0.2, 5.0), t));
+  EXPECT_FALSE(full(5.0, Vec3(0.3, 0.2, 1.8), t));  // coasting, but spinning slower than 2
   GovernorSettings bad;
   bad.sink.max_tilt_rad = M_PI / 2;
   EXPECT_NE(validate(bad).find("sink.max_tilt_rad"), std::string::npos);
