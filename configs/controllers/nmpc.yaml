@@ -250,10 +250,11 @@ governor:
   # max_cross_rate_rad_s, every node's U_ss is every rotor at f_max, so the NMPC levels the last
   # degrees only as far as pulling rotors off full thrust is worth it, instead of flying the
   # plan's bang-bang moments out of the collective. 1003-case sweep: 894 -> 898 home, none lost,
-  # 332 cases lose less altitude (29.8 m in all); noisy 887 -> 891; seed 2 897 -> 903; without the spin gate (0) the low-yaw cases
-  # lose more (100-case sweep: case 99 2.9 -> 4.2 m), without the cross-rate gate (1e9) case 449
-  # swings out to 37 deg and crashes (895: 5 gained, 4 lost); flip_recovery, spiral and the
-  # squares unchanged.
+  # 332 cases lose less altitude (29.8 m in all); noisy 887 -> 891; seed 2 897 -> 903. Without
+  # the cross-rate gate (1e9) case 449 swings out to 37 deg and crashes (895: 5 gained, 4 lost);
+  # without both gates the low-yaw cases lose more (100-case sweep: case 99 2.85 -> 4.19 m); the
+  # spin gate alone is not needed (0: the same 898, 1.7 m less lost in all). flip_recovery,
+  # spiral and the squares unchanged.
   sink:
     max_tilt_deg: 30.0
     min_spin_rad_s: 2.0

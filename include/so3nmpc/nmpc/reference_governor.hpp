@@ -126,8 +126,9 @@ struct SpinTarget {
 /// asked is their sum and the input weight the ordinary one: the NMPC takes rotors off full
 /// thrust only as far as its attitude error is worth it. Without both gates (spin and cross
 /// rate) the plan's own braking is better on the low-yaw cases (flip_recovery 1.79 -> 1.91 m,
-/// 100-case sweep case 99 2.85 -> 4.19 m); the spin gate alone is not needed for those two
-/// (1.787 m, 2.84 m with min_spin_rad_s 0). Measured on the 1003-case sweep: 894 -> 898 home (210, 350, 440, 976), none lost,
+/// 100-case sweep case 99 2.85 -> 4.19 m); the spin gate alone is not needed (min_spin_rad_s 0:
+/// 1.787 m, 2.84 m, and the same 898 of 1003 with 1.7 m less lost in all; it stays at the value
+/// the noisy and seed-2 sweeps were measured with). Measured on the 1003-case sweep: 894 -> 898 home (210, 350, 440, 976), none lost,
 /// 332 cases lose less altitude (29.8 m in all), 2 more (by 0.02 m); noisy 887 -> 891; held-out
 /// seed 2 897 -> 903, none lost; flip_recovery, spiral and the squares unchanged. max_tilt_rad
 /// 0: off.
