@@ -177,17 +177,19 @@ void NmpcAttitudeController::setReferences(const AttitudeTarget& t, double tau,
                            plan_.theta_tilt > settings_.governor.heading_after_tilt_rad;
       p.free_heading = base_free_heading;
       p.free_yaw_rate = tilting;
-      feedForwardThrusts(k, p.thrust_N, &p.u_ss);
-      p.input_weight_scale = governed_input_scale;
-      // The saving schedule's collective is a request the moments come before: ask the thrust
-      // cost for what the allocation delivers, or it pulls against U_ss.
-      if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
       if (plan_.full_collective) {
-        // Sinking near level in a spin: the NMPC trades full thrust for attitude itself, at the
-        // ordinary input weight (the plan's heavier one is for flying its rotor pattern).
+        // Sinking near level in a spin: no feed-forward of the plan's moments; the NMPC trades
+        // full thrust for attitude itself, at the ordinary input weight (the plan's heavier one
+        // is for flying its rotor pattern).
         p.u_ss = f_max_;
         p.thrust_N = f_max_.sum();
         p.input_weight_scale = 1.0;
+      } else {
+        feedForwardThrusts(k, p.thrust_N, &p.u_ss);
+        p.input_weight_scale = governed_input_scale;
+        // The saving schedule's collective is a request the moments come before: ask the thrust
+        // cost for what the allocation delivers, or it pulls against U_ss.
+        if (settings_.governor.altitude_saving_collective) p.thrust_N = p.u_ss.sum();
       }
       if (plan_.spin_target) {
         // That collective, without the path's moments (see SpinTarget).

@@ -126,16 +126,16 @@ int main(int argc, char** argv) {
     return 2;
   }
 
-  std::vector<Case> todo;
+  std::vector<Case> cases_to_solve;
   try {
     if (!sweep_csv.empty()) {
       if (cases.empty() && !crashed) throw std::runtime_error("--sweep-csv needs --case or --crashed");
-      todo = readSweep(sweep_csv, cases, crashed);
+      cases_to_solve = readSweep(sweep_csv, cases, crashed);
     } else if (quat.size() == 4) {
       Case c;
       c.q = Eigen::Vector4d(quat[0], quat[1], quat[2], quat[3]);
       if (omega.size() == 3) c.w = Eigen::Vector3d(omega[0], omega[1], omega[2]);
-      todo.push_back(c);
+      cases_to_solve.push_back(c);
     } else {
       throw std::runtime_error("give --quat (and --omega) or --sweep-csv with --case / --crashed");
     }
@@ -167,7 +167,7 @@ int main(int argc, char** argv) {
            "sweep_altitude_loss_m,sweep_crashed\n";
   }
   bool all_ok = true;
-  for (const Case& c : todo) {
+  for (const Case& c : cases_to_solve) {
     const auto t0 = std::chrono::steady_clock::now();
     const Eigen::VectorXd x0 = model.initialState(c.q, c.w);
     const double tilt = std::acos(std::clamp(x0(2), -1.0, 1.0)) * 180.0 / M_PI;
