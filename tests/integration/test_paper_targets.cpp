@@ -149,23 +149,31 @@ TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
 }
 
 // Started spinning fast about b3 with b3 74-146 deg from up (cases 9, 74 and 95; all three
-// crashed from 5 m before the governor's spin target), the vehicle is home and has lost less
-// than 3.6 m (measured 2.90, 2.10 and 3.42 m; the least possible, tools/recovery_floor.py: 2.06,
-// 1.52 and 2.70 m).
+// crashed from 5 m before the governor's spin target), the vehicle under the spin target (the
+// recovery law off) is home and has lost less than 3.6 m (measured 2.90, 2.10 and 3.42 m; the
+// least possible, tools/recovery_floor.py: 2.06, 1.52 and 2.70 m). With the defaults it is home
+// too; on case 95 a recovery law predicted to lose 4.7 m flies since its trusted loss is 6.5 m
+// (session 14) and loses 4.16 m.
 TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
+  ControllerConfig no_law;
+  no_law.nmpc = nmpc::NmpcControllerSettings{};
+  no_law.nmpc->recovery_law.enabled = false;
+  auto spin_only = makeController("nmpc", firefly(), no_law);
   auto c = makeController("nmpc", firefly());
   for (const int i : {9, 74, 95}) {
-    const OneCase k = flySweepCase(*c, i);
+    const OneCase k = flySweepCase(*spin_only, i);
     EXPECT_GT(std::abs(k.initial.omega_B.z()), 4.0) << "case " << i << " is no longer a fast spin";
     EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
     EXPECT_LT(k.result.metrics.altitude_loss_m, 3.6) << "case " << i;
+    const SweepCaseResult d = flySweepCase(*c, i).result;
+    EXPECT_TRUE(d.success) << "case " << i << " (defaults): " << d.failure;
   }
 }
 
 // Tilted beyond 90 deg and spinning at 3.5-5.6 rad/s about b3 (cases 206, 429 and 437 of the
 // default 1003-case sweep; 573, 633 and 786 turning away from up), the NMPC under the spin
 // target brakes the roll/pitch turn and crashed from 5 m (5.60, 5.03, 6.47, 6.18, 5.44 and
-// 6.63 m lost from a 30 m hover); a recovery law whose rollout recovers within 4.5 m flies
+// 6.63 m lost from a 30 m hover); a recovery law whose rollout recovers within 6.5 m flies
 // instead, for the last three one that carries the turn on the long way (measured from 30 m:
 // 2.20, 3.62, 2.75, 2.64, 2.97 and 3.41 m; without the long-way laws the last three crash).
 TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
@@ -187,7 +195,7 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   off.nmpc->recovery_law.enabled = false;
   auto without = makeController("nmpc", firefly(), off);
   EXPECT_FALSE(flySweepCase(*without, 206, 1000).result.success);
-  // The long way is what brings 573, 633 and 786 home: the family's 24 short-way laws alone do
+  // The long way is what brings 573 and 786 home: the family's 24 short-way laws alone do
   // not.
   ControllerConfig short_way;
   short_way.nmpc = nmpc::NmpcControllerSettings{};
@@ -197,8 +205,32 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   ASSERT_EQ(family.size(), 24u);
   short_way.nmpc->recovery_law.family = family;
   auto short_only = makeController("nmpc", firefly(), short_way);
-  for (const int i : {573, 633, 786})
+  // (633 no longer needs it since session 14: a short-way law predicted to lose 4.5-6.5 m,
+  // trusted since then, brings it home too.)
+  for (const int i : {573, 786})
     EXPECT_FALSE(flySweepCase(*short_only, i, 1000).result.success) << "case " << i;
+}
+
+// The rollout flies a law until level and no longer sinking; the flight hands back to the NMPC
+// at 20 deg of tilt and loses 1-2 m less than predicted. Cases 388 (83 deg, (8.5, 14.2, -3.1)
+// rad/s) and 743 (166 deg, (10.4, 3.0, 6.0) rad/s) of the default 1003-case sweep predict 6.1
+// and 5.6 m and crashed with the law trusted only within 4.5 m (5.73 and 5.50 m lost from a
+// 30 m hover); trusted within 6.5 m, the law flies and both are home (3.9 and 4.6 m lost).
+TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
+  auto c = makeController("nmpc", firefly());
+  ControllerConfig tight;
+  tight.nmpc = nmpc::NmpcControllerSettings{};
+  tight.nmpc->recovery_law.max_predicted_loss_m = 4.5;
+  auto strict = makeController("nmpc", firefly(), tight);
+  for (const int i : {388, 743}) {
+    RunResult run;
+    const OneCase k = flySweepCase(*c, i, 1000, &run);
+    int law_steps = 0;
+    for (const LogRow& r : run.log.rows) law_steps += r.recovery_law ? 1 : 0;
+    EXPECT_GT(law_steps, 20) << "case " << i << ": the recovery law did not fly";
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_FALSE(flySweepCase(*strict, i, 1000).result.success) << "case " << i;
+  }
 }
 
 // Level again but still sinking at 5-6 m/s in a yaw spin (cases 210 and 440 of the default

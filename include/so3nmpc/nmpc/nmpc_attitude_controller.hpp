@@ -101,6 +101,12 @@ class NmpcAttitudeController final : public AttitudeController {
   const NmpcControllerSettings& settings() const { return settings_; }
   bool rotorFailed(int rotor) const;
 
+  /// A recovery law in flight is given up once the vehicle is this much more below where the
+  /// choice began than recovery_law.max_predicted_loss_m [m], or still not level this long
+  /// after the predicted time [s] (the rollout has no drag, delay or noise).
+  static constexpr double kLawAbortLoss_m = 1.0;
+  static constexpr double kLawAbortTime_s = 0.5;
+
  private:
   bool usableTarget(const AttitudeTarget& t) const;
   /// Node parameters for a target, with the horizon starting tau seconds after the target's
@@ -143,8 +149,6 @@ class NmpcAttitudeController final : public AttitudeController {
   double recovery_z0_ = 0.0;     ///< altitude when the choice began [m]
   double recovery_flown_s_ = 0.0;  ///< time the chosen law has flown [s]
   bool recovery_long_way_ = true;  ///< the flying law may still take the long way
-  static constexpr double kLawAbortLoss_m = 1.0;
-  static constexpr double kLawAbortTime_s = 0.5;
   RecoveryPrediction recovery_prediction_;  ///< the best so far; the chosen one once flying
   RotorVec last_command_;        ///< the rotors' best guess at the next rollout's start
 };

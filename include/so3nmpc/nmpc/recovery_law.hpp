@@ -68,8 +68,14 @@ struct RecoveryLawGains {
 struct RecoveryLawSettings {
   bool enabled = true;
   /// A law is flown only if its rollout levels (tilt under exit_tilt_rad, no longer sinking)
-  /// within rollout_s having lost at most this much altitude [m].
-  double max_predicted_loss_m = 4.5;
+  /// within rollout_s having lost at most this much altitude [m]. More than the sweep's 5 m
+  /// hover on purpose: the rollout flies the law to the end, the flight hands back to the NMPC
+  /// at exit_tilt_rad, which arrests the sink at full collective, and loses 1-2 m less (sweep
+  /// cases 388 and 743: 6.1 and 5.6 m predicted, 3.9 and 4.6 m lost). At 4.5 m (until session
+  /// 14) both crashed; at 6.5 the 1003-case sweep brings 900 home instead of 898 (noisy 894
+  /// instead of 891, seed 2 906 instead of 903, none lost), while a few cases the NMPC did
+  /// better now fly a law (+1.7 m in all over 14 changed cases; 319: 3.06 -> 4.05 m).
+  double max_predicted_loss_m = 6.5;
   /// ... and only for a spin about b3 of at most this [rad/s]. Faster, the NMPC's spin target
   /// is kept: the law levels such spins with the collective the sink asks for while b3 is still
   /// far from up, which throws the vehicle sideways (measured: ten 1003-case sweep starts

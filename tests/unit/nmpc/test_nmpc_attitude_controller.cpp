@@ -401,17 +401,20 @@ TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHol
       if (c.update(at(z), target()).recovery_law) return true;
     return false;
   };
-  // Sinking 6 m during the choice: more than the 4.5 m trusted, so it is given up at once.
+  const double trusted = NmpcControllerSettings{}.recovery_law.max_predicted_loss_m;
+  const double abort_loss = trusted + NmpcAttitudeController::kLawAbortLoss_m;
+  // Sinking 1.5 m more than the trusted loss during the choice: given up at once.
   NmpcAttitudeController sunk(firefly());
   EXPECT_TRUE(sunk.update(at(10.0), target()).recovery_law);
   bool any = false;
-  for (int i = 0; i < 8; ++i) any |= sunk.update(at(4.0), target()).recovery_law;
+  for (int i = 0; i < 8; ++i) any |= sunk.update(at(10.0 - trusted - 1.5), target()).recovery_law;
   EXPECT_FALSE(any);
-  // Flying at 10 m, then 5.6 m below where the choice began (4.5 + 1 m): given up.
+  // Flying at 10 m, then 0.1 m beyond the trusted loss + 1 m below where the choice began:
+  // given up.
   NmpcAttitudeController low(firefly());
   ASSERT_TRUE(flyUntilTheLaw(low, 10.0));
   EXPECT_TRUE(low.update(at(9.7), target()).recovery_law);
-  EXPECT_FALSE(low.update(at(4.4), target()).recovery_law);
+  EXPECT_FALSE(low.update(at(9.9 - abort_loss), target()).recovery_law);
   EXPECT_FALSE(low.update(at(9.7), target()).recovery_law);  // and not again
   // A rotor failure while flying.
   NmpcAttitudeController failing(firefly());
@@ -421,11 +424,12 @@ TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHol
   // Given up, it stays given up for the engagement; a reset starts a new one, which chooses
   // afresh.
   NmpcAttitudeController reset(firefly());
+  const double deep = 9.0 - abort_loss;
   ASSERT_TRUE(flyUntilTheLaw(reset, 10.0));
-  EXPECT_FALSE(reset.update(at(3.0), target()).recovery_law);
-  EXPECT_FALSE(flyUntilTheLaw(reset, 3.0));
+  EXPECT_FALSE(reset.update(at(deep), target()).recovery_law);
+  EXPECT_FALSE(flyUntilTheLaw(reset, deep));
   reset.reset();
-  EXPECT_TRUE(reset.update(at(3.0), target()).recovery_law);
+  EXPECT_TRUE(reset.update(at(deep), target()).recovery_law);
   NmpcControllerSettings s;
   s.recovery_law.max_predicted_loss_m = -1.0;
   EXPECT_NE(validate(s).find("recovery_law.max_predicted_loss_m"), std::string::npos);
