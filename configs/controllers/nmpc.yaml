@@ -276,8 +276,8 @@ recovery_law:
   enabled: true
   # The rollout flies the law until level and no longer sinking, the controller hands back at
   # exit_tilt_deg to the NMPC, which arrests the sink at full collective: flown, the law loses
-  # 1-2 m less than predicted (cases 388 and 743: 6.1 and 5.6 m predicted, 3.9 and 4.6 m lost
-  # from 5 m). 4.5 until session 14; 6.5 brings 388 and 743 home (1003-case sweep 898 -> 900,
+  # less than predicted (cases 388 and 743: 6.07 and 5.62 m predicted, 3.92 and 4.65 m lost
+  # from 5 m; case 206 0.6 m less). 4.5 until session 14; 6.5 brings 388 and 743 home (1003-case sweep 898 -> 900,
   # noisy 891 -> 894, seed 2 903 -> 906, none lost) at the cost of a worse law flown on a few
   # cases the NMPC did better (+1.7 m in all over 14 cases, 319: 3.06 -> 4.05 m).
   max_predicted_loss_m: 6.5

@@ -150,10 +150,10 @@ TEST(PaperTargetsNmpc, ThrownFarTheVehicleIsHomeWithinTheWindow) {
 
 // Started spinning fast about b3 with b3 74-146 deg from up (cases 9, 74 and 95; all three
 // crashed from 5 m before the governor's spin target), the vehicle under the spin target (the
-// recovery law off) is home and has lost less than 3.6 m (measured 2.90, 2.10 and 3.42 m; the
+// recovery law off) is home and has lost less than 3.6 m (measured 2.66, 2.06 and 3.37 m; the
 // least possible, tools/recovery_floor.py: 2.06, 1.52 and 2.70 m). With the defaults it is home
-// too; on case 95 a recovery law predicted to lose 4.7 m flies since its trusted loss is 6.5 m
-// (session 14) and loses 4.16 m.
+// too, a recovery law flying on 74 (predicted 3.0 m, 2.61 m lost) and, since its trusted loss
+// is 6.5 m (session 14), on 95 (predicted 4.7 m, 4.16 m lost).
 TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
   ControllerConfig no_law;
   no_law.nmpc = nmpc::NmpcControllerSettings{};
@@ -175,7 +175,8 @@ TEST(PaperTargetsNmpc, FastSpinsAboutB3AreRecoveredWithTheSpinTarget) {
 // target brakes the roll/pitch turn and crashed from 5 m (5.60, 5.03, 6.47, 6.18, 5.44 and
 // 6.63 m lost from a 30 m hover); a recovery law whose rollout recovers within 6.5 m flies
 // instead, for the last three one that carries the turn on the long way (measured from 30 m:
-// 2.20, 3.62, 2.75, 2.64, 2.97 and 3.41 m; without the long-way laws the last three crash).
+// 2.20, 3.62, 2.75, 2.64, 2.97 and 3.41 m; without the long-way laws 573 and 786 crash, 633
+// since session 14 no longer: a short-way law predicted to lose more than 4.5 m now flies).
 TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   auto c = makeController("nmpc", firefly());
   for (const int i : {206, 429, 437, 573, 633, 786}) {
@@ -206,16 +207,17 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   short_way.nmpc->recovery_law.family = family;
   auto short_only = makeController("nmpc", firefly(), short_way);
   // (633 no longer needs it since session 14: a short-way law predicted to lose 4.5-6.5 m,
-  // trusted since then, brings it home too.)
+  // trusted since then, brings it home too; on 573 such a law, predicted 6.0 m, flies and
+  // crashes.)
   for (const int i : {573, 786})
     EXPECT_FALSE(flySweepCase(*short_only, i, 1000).result.success) << "case " << i;
 }
 
 // The rollout flies a law until level and no longer sinking; the flight hands back to the NMPC
-// at 20 deg of tilt and loses 1-2 m less than predicted. Cases 388 (83 deg, (8.5, 14.2, -3.1)
-// rad/s) and 743 (166 deg, (10.4, 3.0, 6.0) rad/s) of the default 1003-case sweep predict 6.1
-// and 5.6 m and crashed with the law trusted only within 4.5 m (5.73 and 5.50 m lost from a
-// 30 m hover); trusted within 6.5 m, the law flies and both are home (3.9 and 4.6 m lost).
+// at 20 deg of tilt and, here, loses 1-2 m less than predicted. Cases 388 (83 deg, (8.5, 14.2,
+// -3.1) rad/s) and 743 (166 deg, (10.4, 3.0, 6.0) rad/s) of the default 1003-case sweep predict
+// 6.07 and 5.62 m and crashed with the law trusted only within 4.5 m (5.73 and 5.50 m lost from
+// a 30 m hover); trusted within 6.5 m, the law flies and both are home (3.92 and 4.65 m lost).
 TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
   auto c = makeController("nmpc", firefly());
   ControllerConfig tight;

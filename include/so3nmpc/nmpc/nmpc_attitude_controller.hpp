@@ -103,7 +103,9 @@ class NmpcAttitudeController final : public AttitudeController {
 
   /// A recovery law in flight is given up once the vehicle is this much more below where the
   /// choice began than recovery_law.max_predicted_loss_m [m], or still not level this long
-  /// after the predicted time [s] (the rollout has no drag, delay or noise).
+  /// after the predicted time [s] (the rollout has no drag, delay or noise). With the default
+  /// trusted loss (6.5 m) the altitude abort comes at 7.5 m: from the sweep's 5 m hover only
+  /// the time abort can act before the ground.
   static constexpr double kLawAbortLoss_m = 1.0;
   static constexpr double kLawAbortTime_s = 0.5;
 

@@ -70,8 +70,9 @@ struct RecoveryLawSettings {
   /// A law is flown only if its rollout levels (tilt under exit_tilt_rad, no longer sinking)
   /// within rollout_s having lost at most this much altitude [m]. More than the sweep's 5 m
   /// hover on purpose: the rollout flies the law to the end, the flight hands back to the NMPC
-  /// at exit_tilt_rad, which arrests the sink at full collective, and loses 1-2 m less (sweep
-  /// cases 388 and 743: 6.1 and 5.6 m predicted, 3.9 and 4.6 m lost). At 4.5 m (until session
+  /// at exit_tilt_rad, which arrests the sink at full collective, and loses less (sweep cases
+  /// 388 and 743: 6.07 and 5.62 m predicted, 3.92 and 4.65 m lost; 206: 0.6 m less; not always
+  /// enough: 573 with the short-way laws alone, 6.0 m predicted, crashes). At 4.5 m (until session
   /// 14) both crashed; at 6.5 the 1003-case sweep brings 900 home instead of 898 (noisy 894
   /// instead of 891, seed 2 906 instead of 903, none lost), while a few cases the NMPC did
   /// better now fly a law (+1.7 m in all over 14 changed cases; 319: 3.06 -> 4.05 m).

@@ -403,17 +403,20 @@ TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHol
   };
   const double trusted = NmpcControllerSettings{}.recovery_law.max_predicted_loss_m;
   const double abort_loss = trusted + NmpcAttitudeController::kLawAbortLoss_m;
-  // Sinking 1.5 m more than the trusted loss during the choice: given up at once.
+  // While choosing: sinking more than the best rollout so far predicts (but less than the
+  // trusted loss) leaves no law that can do better; given up at once.
   NmpcAttitudeController sunk(firefly());
   EXPECT_TRUE(sunk.update(at(10.0), target()).recovery_law);
+  const double predicted = sunk.lastStep().recovery_prediction.loss_m;
+  ASSERT_LT(predicted + 1.0, trusted);
   bool any = false;
-  for (int i = 0; i < 8; ++i) any |= sunk.update(at(10.0 - trusted - 1.5), target()).recovery_law;
+  for (int i = 0; i < 8; ++i) any |= sunk.update(at(9.0 - predicted), target()).recovery_law;
   EXPECT_FALSE(any);
-  // Flying at 10 m, then 0.1 m beyond the trusted loss + 1 m below where the choice began:
-  // given up.
+  // Flying once the choice is over (32 laws at 6 per step): 0.1 m short of the trusted loss +
+  // 1 m below where the choice began it flies on, 0.1 m beyond it is given up.
   NmpcAttitudeController low(firefly());
-  ASSERT_TRUE(flyUntilTheLaw(low, 10.0));
-  EXPECT_TRUE(low.update(at(9.7), target()).recovery_law);
+  for (int i = 0; i < 8; ++i) ASSERT_TRUE(low.update(at(10.0), target()).recovery_law) << i;
+  EXPECT_TRUE(low.update(at(10.1 - abort_loss), target()).recovery_law);
   EXPECT_FALSE(low.update(at(9.9 - abort_loss), target()).recovery_law);
   EXPECT_FALSE(low.update(at(9.7), target()).recovery_law);  // and not again
   // A rotor failure while flying.
@@ -424,7 +427,7 @@ TEST(NmpcAttitudeController, TheRecoveryLawIsGivenUpWhenItsPredictionNoLongerHol
   // Given up, it stays given up for the engagement; a reset starts a new one, which chooses
   // afresh.
   NmpcAttitudeController reset(firefly());
-  const double deep = 9.0 - abort_loss;
+  const double deep = 9.0 - abort_loss;  // beyond the abort and any prediction
   ASSERT_TRUE(flyUntilTheLaw(reset, 10.0));
   EXPECT_FALSE(reset.update(at(deep), target()).recovery_law);
   EXPECT_FALSE(flyUntilTheLaw(reset, deep));
