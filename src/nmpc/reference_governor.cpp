@@ -156,10 +156,10 @@ std::string validate(const GovernorSettings& s) {
       << s.overshoot_cross_braking_fraction;
   }
   if (e.tellp() != 0) return e.str();
-  const std::string half_turn = halfTurnError(s.half_turn);
-  if (!half_turn.empty()) return half_turn;
-  const std::string spin = spinError(s.spin);
-  return spin.empty() ? sinkError(s.sink) : spin;
+  // The sub-settings in the order their fields appear: the first bad one is reported.
+  for (const std::string& sub : {halfTurnError(s.half_turn), spinError(s.spin), sinkError(s.sink)})
+    if (!sub.empty()) return sub;
+  return {};
 }
 
 double availableAngularAcceleration(const Vehicle& v, const RotorVec& f_min, const RotorVec& f_max,

@@ -27,6 +27,13 @@ const Vehicle& firefly() {
   return v;
 }
 
+// Control steps on which the rotors got the recovery law's command.
+int lawSteps(const RunResult& run) {
+  int n = 0;
+  for (const LogRow& r : run.log.rows) n += r.recovery_law ? 1 : 0;
+  return n;
+}
+
 ScenarioOptions noisyDelayed() {
   ScenarioOptions o;
   o.noise = true;
@@ -182,9 +189,7 @@ TEST(PaperTargetsNmpc, ModerateSpinsAreRecoveredByTheRecoveryLaw) {
   for (const int i : {206, 429, 437, 573, 633, 786}) {
     RunResult run;
     const OneCase k = flySweepCase(*c, i, 1000, &run);
-    int law_steps = 0;
-    for (const LogRow& r : run.log.rows) law_steps += r.recovery_law ? 1 : 0;
-    EXPECT_GT(law_steps, 20) << "case " << i << ": the recovery law did not fly";
+    EXPECT_GT(lawSteps(run), 20) << "case " << i << ": the recovery law did not fly";
     EXPECT_LT(k.initial.R_WB(2, 2), -0.2) << "case " << i << " no longer starts beyond 90 deg";
     EXPECT_GT(std::abs(k.initial.omega_B.z()), 3.0) << "case " << i;
     EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
@@ -227,9 +232,7 @@ TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
   for (const int i : {388, 743}) {
     RunResult run;
     const OneCase k = flySweepCase(*c, i, 1000, &run);
-    int law_steps = 0;
-    for (const LogRow& r : run.log.rows) law_steps += r.recovery_law ? 1 : 0;
-    EXPECT_GT(law_steps, 20) << "case " << i << ": the recovery law did not fly";
+    EXPECT_GT(lawSteps(run), 20) << "case " << i << ": the recovery law did not fly";
     EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
     EXPECT_FALSE(flySweepCase(*strict, i, 1000).result.success) << "case " << i;
   }
