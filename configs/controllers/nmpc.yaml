@@ -277,9 +277,10 @@ recovery_law:
   # The rollout flies the law until level and no longer sinking, the controller hands back at
   # exit_tilt_deg to the NMPC, which arrests the sink at full collective: flown, the law loses
   # less than predicted (cases 388 and 743: 6.07 and 5.62 m predicted, 3.92 and 4.65 m lost
-  # from 5 m; case 206 0.6 m less). 4.5 until session 14; 6.5 brings 388 and 743 home (1003-case sweep 898 -> 900,
-  # noisy 891 -> 894, seed 2 903 -> 906, none lost) at the cost of a worse law flown on a few
-  # cases the NMPC did better (+1.7 m in all over 14 cases, 319: 3.06 -> 4.05 m).
+  # from 5 m; case 206 0.6 m less). 4.5 until session 14; 6.5 brings 388 and 743 home
+  # (1003-case sweep 898 -> 900, noisy 891 -> 894, seed 2 903 -> 906, none lost) at the cost of
+  # a worse law flown on a few cases the NMPC did better (+1.7 m in all over 14 cases, 319:
+  # 3.06 -> 4.05 m).
   max_predicted_loss_m: 6.5
   # Faster spins keep the spin target: the law levels them with the collective the sink asks
   # for while b3 is still far from up, and throws the vehicle 18-29 m sideways.
