@@ -91,6 +91,7 @@
 #       max_tilt_deg                 deg           [0, 90) (0 = off)      30
 #       min_spin_rad_s               rad/s         >= 0                   2
 #       max_cross_rate_rad_s         rad/s         >= 0                   3
+#       spin_target_max_tilt_deg     deg           [0, 90) (0 = off)      45
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -255,10 +256,18 @@ governor:
   # without both gates the low-yaw cases lose more (100-case sweep: case 99 2.85 -> 4.19 m); the
   # spin gate alone is not needed (0: the same 898, 1.7 m less lost in all). flip_recovery,
   # spiral and the squares unchanged.
+  # Under the spin target too, with b3 within spin_target_max_tilt_deg of up (the other gates
+  # as above): the spin target's collective, the path's without its moments, leaves a vehicle
+  # nearly level, falling and still spinning short of full thrust. With the position loop's far
+  # way back and braking floor (configs/controllers/position_lqr.yaml), 1003-case sweep: 905
+  # instead of 900 (161, 324, 557, 625, 905 gained, none lost, 31.8 m less altitude lost in
+  # all); noisy 901 instead of 894, seed 2 912 instead of 906. Without the far way back 879: the
+  # vehicle lands 19-30 m out and is not home in time (session 15, docs/formulation.md).
   sink:
     max_tilt_deg: 30.0
     min_spin_rad_s: 2.0
     max_cross_rate_rad_s: 3.0
+    spin_target_max_tilt_deg: 45.0
 
 # The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
 # start inside the gates below (once per governor engagement), 32 simple feedback laws on the

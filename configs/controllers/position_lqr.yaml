@@ -27,6 +27,11 @@
 #   return_gain_per_s          1/s               > 0                3.0
 #   return_jerk_m_s3           m/s^3             >= 0 (0: off)      3.0
 #   rotor_drag_feedforward     bool                                 true
+#   far_return_start_m         m                 >= 0 (.inf: off)   5
+#   far_return_full_m          m                 > start            10
+#   far_return_tilt_deg        deg               (0, 90)            30
+#   far_return_speed_m_s       m/s               > 0                10
+#   braking_thrust_floor       -                 [0, 1]             0.6
 # ----------------------------------------------------------------------------------------
 
 # Gains K = [K_int, K_pos, K_vel] from the continuous Riccati equation of each axis
@@ -109,3 +114,26 @@ return_jerk_m_s3: 3.0
 # plane) on the reference velocity is fed forward: without it the 1.9 m/s spiral trails the
 # reference by 4 cm (0.37 m/s^2 of drag left to the slow integral).
 rotor_drag_feedforward: true
+# Thrown far out (a spinning sweep case lands 10-30 m off), the way back at 12 deg and 4 m/s
+# takes most of the 10 s window: beyond far_return_start_m from the reference the feedback tilt
+# bound, the cruise speed and the shaped way back's acceleration (3/4 of the tilt's) are
+# blended toward far_return_tilt_deg and far_return_speed_m_s, fully at far_return_full_m; the
+# shaped reference's braking profile integrates the blended acceleration, and once it has been
+# far out it may brake with the far acceleration all the way in (else it overshot). The flip's
+# way back (2-3.5 m) is inside 5 m and stays as it was. Measured with the governor's full
+# collective under the spin target (configs/controllers/nmpc.yaml) and the braking floor below,
+# 1003-case sweep: 905 home instead of 900 (161, 324, 557, 625, 905 gained, none lost); with
+# noise and a 5 ms delay 901 instead of 894; seed 2 912 instead of 906. At 25 deg and 8 m/s: 901
+# (88, 419, 529, 937 still flying home when the window closes). The collective without the far
+# way back: 879 (session 15). flip_recovery, spiral and the squares unchanged.
+far_return_start_m: 5.0
+far_return_full_m: 10.0
+far_return_tilt_deg: 30.0
+far_return_speed_m_s: 10.0
+# Braking a speed above the return speed needs a thrust to tilt: above the reference and climbing
+# (a fall arrested at full thrust) the vertical loop asks for the least, and the tilt bound on
+# that alone left sweep case 529, thrown at 12 m/s, coasting outward for a second (3.8 N). So
+# the bound is taken on at least excess x this x g of vertical acceleration, and the vertical
+# thrust raised up to that to carry the horizontal within max_tilt_deg (and the z integral
+# frozen meanwhile). Without it 904 (529 1.09 m out); at 1.0 cases 88 and 937 slide farther.
+braking_thrust_floor: 0.6

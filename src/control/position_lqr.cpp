@@ -66,6 +66,15 @@ std::string validate(const PositionLqrSettings& s) {
     o << "return_gain_per_s must be positive, got " << s.return_gain_per_s;
   else if (!(std::isfinite(s.return_jerk_m_s3) && s.return_jerk_m_s3 >= 0.0))
     o << "return_jerk_m_s3 must be finite and >= 0, got " << s.return_jerk_m_s3;
+  else if (const std::string far = validate(s.far_return, "far_return_"); !far.empty())
+    o << far;
+  else if (!(std::isfinite(s.far_return_tilt_rad) && s.far_return_tilt_rad > 0.0 &&
+             s.far_return_tilt_rad < 0.5 * M_PI))
+    o << "far_return_tilt_rad must be in (0, pi/2), got " << s.far_return_tilt_rad;
+  else if (!(std::isfinite(s.far_return_speed_m_s) && s.far_return_speed_m_s > 0.0))
+    o << "far_return_speed_m_s must be positive, got " << s.far_return_speed_m_s;
+  else if (!finiteInRange(s.braking_thrust_floor, 0.0, 1.0))
+    o << "braking_thrust_floor must be in [0, 1], got " << s.braking_thrust_floor;
   return o.str();
 }
 
@@ -170,6 +179,11 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
     r.excess_speed_m_s = v_back_;
     r.jerk_m_s3 = s_.return_jerk_m_s3;
     r.velocity_gain_per_s = s_.return_gain_per_s;
+    r.far = s_.far_return;
+    // Far out never slower than near (as the feedback tilt's blend, below).
+    r.far_cruise_speed_m_s = std::max(s_.far_return_speed_m_s, s_.return_speed_m_s);
+    r.far_accel_m_s2 = std::max(
+        r.accel_m_s2, 0.75 * kGravity * std::tan(std::min(s_.far_return_tilt_rad, s_.max_tilt_rad)));
     shaper_ = ReturnShaper(r);
   }
   if (!(envelope_.max_thrust_N > mass_kg_ * kGravity)) {
@@ -288,16 +302,38 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
   // radius track a faster speed that can still be braked at the feedback tilt (a margin for
   // the velocity loop's lag) so as to reach the clip radius at v_back.
   const double v_back = v_back_;
-  const double tan_fb = std::tan(s_.max_feedback_tilt_rad);
+  // Far out, a faster way back (far_return): the tilt bound and the cruise speed blended by the
+  // distance from the reference itself (not from the shaped one, which stays near the vehicle).
+  const double far_d = (x.p_W.head<2>() - goal.p_W.head<2>()).norm();
+  const double far_w = s_.far_return.weight(far_d);
+  // (At or beyond 90 deg the feedback is unbounded, and the cruise below plans with what the
+  // tilt limit gives.)
+  const double tan_near = std::tan(std::min(s_.max_feedback_tilt_rad, s_.max_tilt_rad));
+  const double tan_far_extra =
+      std::max(0.0, std::tan(std::min(s_.far_return_tilt_rad, s_.max_tilt_rad)) - tan_near);
+  const double tan_fb = tan_near + tan_far_extra * far_w;
   Eigen::Vector2d u_back = Eigen::Vector2d::Zero();  // toward the reference
   double speed_back = 0.0;                           // the cruise's target speed
+  // return_speed_m_s at or below v_back is the plain clipped law, far out too.
   const bool cruise = far_horizontal_ && std::isfinite(v_back) && s_.return_speed_m_s > v_back;
   if (cruise) {
-    // Half of what the feedback tilt gives: a margin for the cruise loop's lag.
-    const double a_brake = 0.5 * kGravity * std::min(tan_fb, 1.0);
+    // Half of what the feedback tilt gives: a margin for the cruise loop's lag. Far out the
+    // tilt's blend is integrated over the way in, so the ramp can be braked all along it (the
+    // tilt clamped at 45 deg, as the acceleration is).
+    const double tan_near_r = std::min(tan_near, 1.0);
+    const double extra_r = std::max(0.0, std::min(tan_near + tan_far_extra, 1.0) - tan_near_r);
+    const double a_brake = 0.5 * kGravity * (tan_near_r + extra_r * far_w);
+    const double a_brake_near = 0.5 * kGravity * tan_near_r;
     const double beyond = e_xy - s_.max_position_error_m;
-    const double ramp = std::sqrt(v_back * v_back + 2.0 * a_brake * beyond);
-    speed_back = std::min(s_.return_speed_m_s, ramp);
+    const double far_reach = 0.5 * kGravity * extra_r *
+                             (s_.far_return.integral(e_xy) -
+                              s_.far_return.integral(s_.max_position_error_m));
+    const double ramp =
+        std::sqrt(v_back * v_back + 2.0 * a_brake_near * beyond + 2.0 * far_reach);
+    const double return_speed =
+        s_.return_speed_m_s +
+        std::max(0.0, s_.far_return_speed_m_s - s_.return_speed_m_s) * far_w;
+    speed_back = std::min(return_speed, ramp);
     u_back = -e_p.head<2>() / e_xy;
     // On the ramp the target slows as the vehicle closes in: feed that forward, or the loop
     // trails it by a / gain and comes in too fast. Faded in over the first 0.5 m/s below the
@@ -305,11 +341,12 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
     // first clip radius beyond it: the cruise law then meets the clipped law without a step.
     const double w = std::min(1.0, beyond / s_.max_position_error_m);
     const double closing = e_v.head<2>().dot(u_back);
-    const double fade = w * std::clamp((s_.return_speed_m_s - ramp) / 0.5, 0.0, 1.0);
+    const double fade = w * std::clamp((return_speed - ramp) / 0.5, 0.0, 1.0);
     const Eigen::Vector2d a_ff = -fade * a_brake * closing / ramp * u_back;
     const double gain = K_(0, 2) + (std::min(s_.return_gain_per_s, K_(0, 2)) - K_(0, 2)) * w;
     a_pd.head<2>() = a_ff - gain * (e_v.head<2>() - speed_back * u_back);
   }
+  double brake_vertical = 0.0;  // the braking floor on the vertical acceleration [m/s^2]
   if (s_.max_feedback_tilt_rad < 0.5 * M_PI) {
     const double a_xy = a_pd.head<2>().norm();
     const double vertical = std::max(0.0, ref.a_W.z() + a_int.z() + a_pd.z() + kGravity);
@@ -321,15 +358,32 @@ AttitudeTarget PositionLqrController::update(const StateEstimate& x, const FlatR
                               ? std::clamp((speed_error - v_back) / v_back, 0.0, 1.0)
                               : 0.0;
     // Above max_tilt the envelope would cut it anyway.
-    const double tan_brake = std::tan(std::max(
-        s_.max_feedback_tilt_rad, std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad)));
-    const double a_xy_max = (tan_fb + (tan_brake - tan_fb) * excess) * vertical;
+    const double tan_brake = std::max(
+        tan_fb, std::tan(std::max(s_.max_feedback_tilt_rad,
+                                  std::min(s_.max_braking_tilt_rad, s_.max_tilt_rad))));
+    // The tilt needs a thrust to brake with: above the reference and climbing (after a fall
+    // arrested at full thrust) the vertical loop asks for little, and the bound on it alone
+    // left a vehicle thrown at 12 m/s coasting outward for a second (see the setting).
+    brake_vertical = excess * s_.braking_thrust_floor * kGravity;
+    const double a_xy_max =
+        (tan_fb + (tan_brake - tan_fb) * excess) * std::max(vertical, brake_vertical);
     if (a_xy > a_xy_max) a_pd.head<2>() *= a_xy_max / a_xy;
   }
   // Rotor drag acts in the rotor plane: on the reference velocity's part perpendicular to b3.
   const Vec3 a_drag = rotorDragFeedForward(drag_per_mass_, ref.v_W, x.R_WB.col(2));
-  const Vec3 T_raw = mass_kg_ * (ref.a_W + a_drag + a_int + a_pd + kGravity * Vec3::UnitZ());
+  Vec3 T_raw = mass_kg_ * (ref.a_W + a_drag + a_int + a_pd + kGravity * Vec3::UnitZ());
+  bool raised = false;
+  if (brake_vertical > 0.0) {
+    // ... and the envelope keeps the vertical first, so the vertical is raised (up to that
+    // floor) to what the horizontal needs within the tilt limit.
+    const double need = std::hypot(T_raw.x(), T_raw.y()) / std::tan(s_.max_tilt_rad);
+    const double z = std::max(T_raw.z(), std::min(need, mass_kg_ * brake_vertical));
+    raised = z > T_raw.z();
+    T_raw.z() = z;
+  }
   const Vec3 T_d = envelope_.saturate(T_raw, &sat_vertical_, &sat_horizontal_);
+  // A raised vertical is a limit for the z integral like the envelope's (anti-windup).
+  sat_vertical_ = sat_vertical_ || raised;
   a_cmd_ = T_d / mass_kg_ - kGravity * Vec3::UnitZ();
 
   // Free heading: track whatever heading the vehicle has now (no yaw error), with no yaw-rate

@@ -19,8 +19,32 @@ Eigen::Vector2d clipNorm(const Eigen::Vector2d& v, double n) {
 
 }  // namespace
 
+double FarBlend::weight(double d) const {
+  if (!on() || !(d > start_m)) return 0.0;
+  return d >= full_m ? 1.0 : (d - start_m) / (full_m - start_m);
+}
+
+double FarBlend::integral(double d) const {
+  if (!on() || !(d > start_m)) return 0.0;
+  const double ramp = full_m - start_m;
+  if (d < full_m) return 0.5 * (d - start_m) * (d - start_m) / ramp;
+  return 0.5 * ramp + (d - full_m);
+}
+
+std::string validate(const FarBlend& b, const std::string& prefix) {
+  std::ostringstream e;
+  if (std::isinf(b.start_m) && b.start_m > 0.0) return {};
+  if (!(std::isfinite(b.start_m) && b.start_m >= 0.0))
+    e << prefix << "start_m must be >= 0 (or .inf: off), got " << b.start_m;
+  else if (!(std::isfinite(b.full_m) && b.full_m > b.start_m))
+    e << prefix << "full_m must be finite and above " << prefix << "start_m = " << b.start_m
+      << ", got " << b.full_m;
+  return e.str();
+}
+
 std::string validate(const ReturnShaperSettings& s) {
   std::ostringstream e;
+  if (const std::string far = validate(s.far, "far."); !far.empty()) return far;
   if (!positive(s.cruise_speed_m_s))
     e << "cruise_speed_m_s must be positive, got " << s.cruise_speed_m_s;
   else if (!positive(s.accel_m_s2))
@@ -32,8 +56,14 @@ std::string validate(const ReturnShaperSettings& s) {
     e << "excess_speed_m_s must be positive, got " << s.excess_speed_m_s;
   else if (!positive(s.jerk_m_s3))
     e << "jerk_m_s3 must be positive, got " << s.jerk_m_s3;
+  else if (!positive(s.position_gain_per_s))
+    e << "position_gain_per_s must be positive, got " << s.position_gain_per_s;
   else if (!positive(s.velocity_gain_per_s))
     e << "velocity_gain_per_s must be positive, got " << s.velocity_gain_per_s;
+  else if (!positive(s.far_cruise_speed_m_s))
+    e << "far_cruise_speed_m_s must be positive, got " << s.far_cruise_speed_m_s;
+  else if (!positive(s.far_accel_m_s2))
+    e << "far_accel_m_s2 must be positive, got " << s.far_accel_m_s2;
   return e.str();
 }
 
@@ -42,9 +72,19 @@ ReturnShaper::ReturnShaper(const ReturnShaperSettings& s) : s_(s) {
   if (!err.empty()) throw std::invalid_argument("ReturnShaper: " + err);
 }
 
+double ReturnShaper::accelAt(double dist) const {
+  return s_.accel_m_s2 + (s_.far_accel_m_s2 - s_.accel_m_s2) * s_.far.weight(dist);
+}
+
 double ReturnShaper::speedToward(double dist) const {
-  return std::min({s_.cruise_speed_m_s, kPositionGain * dist,
-                   std::sqrt(2.0 * kBrakingShare * s_.accel_m_s2 * dist)});
+  const double w = s_.far.weight(dist);
+  const double cruise = s_.cruise_speed_m_s + (s_.far_cruise_speed_m_s - s_.cruise_speed_m_s) * w;
+  // v^2 / 2 = the braking share of the blended a_max integrated over the way in (the braking
+  // itself may use more, see step).
+  const double far_reach = (s_.far_accel_m_s2 - s_.accel_m_s2) * s_.far.integral(dist);
+  return std::min({cruise, s_.position_gain_per_s * dist,
+                   std::sqrt(std::max(0.0, 2.0 * kBrakingShare * s_.accel_m_s2 * dist +
+                                               2.0 * kBrakingShare * far_reach))});
 }
 
 double unwantedSpeed(const Eigen::Vector2d& velocity, const Eigen::Vector2d& home,
@@ -64,7 +104,8 @@ ReturnShaper::Vec2 ReturnShaper::homeFrom(const Vec2& d) {
 double ReturnShaper::accelLimit(const Vec2& home, const Vec2& u, double speed) const {
   const double excess = unwantedSpeed(u, home, speed);
   const double f = std::clamp((excess - s_.excess_speed_m_s) / s_.excess_speed_m_s, 0.0, 1.0);
-  return s_.accel_m_s2 + (s_.braking_accel_m_s2 - s_.accel_m_s2) * f;
+  const double a = accelAt(d_.norm());
+  return a + std::max(0.0, s_.braking_accel_m_s2 - a) * f;
 }
 
 void ReturnShaper::seed(const Vec2& d, const Vec2& u, const Vec2& w) {
@@ -73,10 +114,12 @@ void ReturnShaper::seed(const Vec2& d, const Vec2& u, const Vec2& w) {
     d_.setZero();
     u_.setZero();
     w_.setZero();
+    far_w_ = 0.0;
     return;
   }
   d_ = d;
   u_ = u;
+  far_w_ = s_.far.weight(d.norm());
   w_ = w.allFinite() ? clipNorm(w, accelLimit(homeFrom(d), u, speedToward(d.norm())))
                       : Vec2(Vec2::Zero());
 }
@@ -85,8 +128,16 @@ void ReturnShaper::step(double dt) {
   if (!(std::isfinite(dt) && dt > 0.0)) return;
   const double speed = speedToward(d_.norm());
   const Vec2 home = homeFrom(d_);
-  const double a_lim = accelLimit(home, u_, speed);
-  const Vec2 a_des = clipNorm(s_.velocity_gain_per_s * (speed * home - u_), a_lim);
+  far_w_ = std::max(far_w_, s_.far.weight(d_.norm()));
+  double a_lim = accelLimit(home, u_, speed);
+  const Vec2 a_raw = s_.velocity_gain_per_s * (speed * home - u_);
+  // Slowing down, a way back that has been far out keeps the far acceleration it reached all
+  // the way in: the jerk-limited turn from speeding up at it leaves the reference above the
+  // braking profile, and the near bound alone then carried it past the goal (from 25 m at
+  // rest, a_max 1.03 / far 3.4 m/s^2: 1.25 m; from 15 m, 1.55 / 3.4: 0.4 m).
+  if (a_raw.dot(u_) < 0.0)
+    a_lim = std::max(a_lim, s_.accel_m_s2 + (s_.far_accel_m_s2 - s_.accel_m_s2) * far_w_);
+  const Vec2 a_des = clipNorm(a_raw, a_lim);
   // Braking harder turns harder in proportion, so reaching (and leaving) the braking
   // acceleration takes no longer than reaching the cruise's.
   const double jerk_max =

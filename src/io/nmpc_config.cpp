@@ -216,7 +216,9 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
     ifPresent(h, hp, "step_deg", [&](auto& v, auto& f) { t.step_rad = rd.number(v, f) * kDeg; });
   });
   ifPresent(n, path, "sink", [&](const YAML::Node& h, const std::string& hp) {
-    rd.checkMap(h, hp, {"max_tilt_deg", "min_spin_rad_s", "max_cross_rate_rad_s"});
+    rd.checkMap(h, hp,
+                {"max_tilt_deg", "min_spin_rad_s", "max_cross_rate_rad_s",
+                 "spin_target_max_tilt_deg"});
     nmpc::SinkCollective& t = s->sink;
     ifPresent(h, hp, "max_tilt_deg",
               [&](auto& v, auto& f) { t.max_tilt_rad = rd.number(v, f) * kDeg; });
@@ -224,6 +226,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
               [&](auto& v, auto& f) { t.min_spin_rad_s = rd.number(v, f); });
     ifPresent(h, hp, "max_cross_rate_rad_s",
               [&](auto& v, auto& f) { t.max_cross_rate_rad_s = rd.number(v, f); });
+    ifPresent(h, hp, "spin_target_max_tilt_deg",
+              [&](auto& v, auto& f) { t.spin_target_max_tilt_rad = rd.number(v, f) * kDeg; });
   });
 }
 
@@ -284,6 +288,7 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"spin.exit_angle_rad", "spin.exit_angle_deg"},
                             {"spin.step_rad", "spin.step_deg"},
                             {"sink.max_tilt_rad", "sink.max_tilt_deg"},
+                            {"sink.spin_target_max_tilt_rad", "sink.spin_target_max_tilt_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"recovery_law.exit_tilt_rad", "recovery_law.exit_tilt_deg"},

@@ -42,7 +42,9 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
               {"xy", "z", "max_tilt_deg", "thrust_margin", "min_thrust_fraction",
                "max_integral_accel_m_s2", "integral_band_m", "max_dt_s", "max_position_error_m",
                "max_feedback_tilt_deg", "max_braking_tilt_deg", "return_speed_m_s",
-               "return_gain_per_s", "return_jerk_m_s3", "rotor_drag_feedforward"});
+               "return_gain_per_s", "return_jerk_m_s3", "rotor_drag_feedforward",
+               "far_return_start_m", "far_return_full_m", "far_return_tilt_deg",
+               "far_return_speed_m_s", "braking_thrust_floor"});
   ifPresent(root, "", "xy", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.xy); });
   ifPresent(root, "", "z", [&](auto& v, auto& f) { readAxis(rd, v, f, &s.z); });
   ifPresent(root, "", "max_tilt_deg",
@@ -70,8 +72,18 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
             [&](auto& v, auto& f) { s.max_feedback_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "rotor_drag_feedforward",
             [&](auto& v, auto& f) { s.rotor_drag_feedforward = rd.boolean(v, f); });
+  ifPresent(root, "", "far_return_start_m",
+            [&](auto& v, auto& f) { s.far_return.start_m = numberOrInfinity(rd, v, f); });
+  ifPresent(root, "", "far_return_full_m",
+            [&](auto& v, auto& f) { s.far_return.full_m = numberOrInfinity(rd, v, f); });
+  ifPresent(root, "", "far_return_tilt_deg",
+            [&](auto& v, auto& f) { s.far_return_tilt_rad = rd.number(v, f) * kDeg; });
+  ifPresent(root, "", "far_return_speed_m_s",
+            [&](auto& v, auto& f) { s.far_return_speed_m_s = rd.number(v, f); });
+  ifPresent(root, "", "braking_thrust_floor",
+            [&](auto& v, auto& f) { s.braking_thrust_floor = rd.number(v, f); });
   const std::string err = validate(s);
-  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}, {"max_braking_tilt_rad", "max_braking_tilt_deg"}});
+  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}, {"max_braking_tilt_rad", "max_braking_tilt_deg"}, {"far_return_tilt_rad", "far_return_tilt_deg"}});
   return s;
 }
 

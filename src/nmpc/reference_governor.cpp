@@ -82,6 +82,9 @@ std::string sinkError(const SinkCollective& p) {
     e << "sink.min_spin_rad_s must be >= 0, got " << p.min_spin_rad_s;
   } else if (!(std::isfinite(p.max_cross_rate_rad_s) && p.max_cross_rate_rad_s >= 0.0)) {
     e << "sink.max_cross_rate_rad_s must be >= 0, got " << p.max_cross_rate_rad_s;
+  } else if (!(std::isfinite(p.spin_target_max_tilt_rad) && p.spin_target_max_tilt_rad >= 0.0 &&
+               p.spin_target_max_tilt_rad < 0.5 * M_PI)) {
+    e << "sink.spin_target_max_tilt_rad must be in [0, pi/2), got " << p.spin_target_max_tilt_rad;
   }
   return e.str();
 }
@@ -385,11 +388,13 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   // working only: with one failed, U_ss = f_max would drive the rotor opposite it, which the
   // failure mode keeps off.
   const SinkCollective& sk = settings_.sink;
+  const bool sink_gates = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
+                          omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s &&
+                          allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
   const bool full_collective =
-      sk.max_tilt_rad > 0.0 && wants_all && R(2, 2) > std::cos(sk.max_tilt_rad) &&
-      !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
-      omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s &&
-      allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
+      sink_gates && sk.max_tilt_rad > 0.0 && R(2, 2) > std::cos(sk.max_tilt_rad);
+  const bool full_under_spin = sink_gates && sk.spin_target_max_tilt_rad > 0.0 &&
+                               R(2, 2) > std::cos(sk.spin_target_max_tilt_rad);
   // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
   // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
   // input weight would leave it under-damped.
@@ -541,7 +546,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   }
   out->alpha_ref[static_cast<std::size_t>(N_)].setZero();
   out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
-  out->full_collective = full_collective && !out->spin_target;
+  out->full_collective = out->spin_target ? full_under_spin : full_collective;
   return true;
 }
 

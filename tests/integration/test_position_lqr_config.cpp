@@ -42,6 +42,11 @@ void expectSame(const PositionLqrSettings& a, const PositionLqrSettings& b) {
   EXPECT_DOUBLE_EQ(a.return_gain_per_s, b.return_gain_per_s);
   EXPECT_DOUBLE_EQ(a.return_jerk_m_s3, b.return_jerk_m_s3);
   EXPECT_EQ(a.rotor_drag_feedforward, b.rotor_drag_feedforward);
+  EXPECT_DOUBLE_EQ(a.far_return.start_m, b.far_return.start_m);
+  EXPECT_DOUBLE_EQ(a.far_return.full_m, b.far_return.full_m);
+  EXPECT_NEAR(a.far_return_tilt_rad, b.far_return_tilt_rad, 1e-12);
+  EXPECT_DOUBLE_EQ(a.far_return_speed_m_s, b.far_return_speed_m_s);
+  EXPECT_DOUBLE_EQ(a.braking_thrust_floor, b.braking_thrust_floor);
 }
 
 TEST(PositionLqrConfig, ShippedFileIsTheDefaults) {
@@ -67,6 +72,11 @@ return_speed_m_s: 2.5
 return_gain_per_s: 1.5
 return_jerk_m_s3: 2.5
 rotor_drag_feedforward: false
+far_return_start_m: 3
+far_return_full_m: 7
+far_return_tilt_deg: 20
+far_return_speed_m_s: 6
+braking_thrust_floor: 0.3
 )",
                                                        "inline");
   EXPECT_EQ(s.xy.q_int, 1.0);
@@ -87,6 +97,11 @@ rotor_drag_feedforward: false
   EXPECT_EQ(s.return_gain_per_s, 1.5);
   EXPECT_EQ(s.return_jerk_m_s3, 2.5);
   EXPECT_FALSE(s.rotor_drag_feedforward);
+  EXPECT_EQ(s.far_return.start_m, 3.0);
+  EXPECT_EQ(s.far_return.full_m, 7.0);
+  EXPECT_NEAR(s.far_return_tilt_rad, 20 * M_PI / 180, 1e-12);
+  EXPECT_EQ(s.far_return_speed_m_s, 6.0);
+  EXPECT_EQ(s.braking_thrust_floor, 0.3);
   // The weights are what the gains are computed from.
   const Eigen::RowVector3d K = axisLqrGain(s.xy);
   EXPECT_NEAR(K(0), std::sqrt(1.0 / 4.0), 1e-9);  // K_int = sqrt(q_int / r)
@@ -119,6 +134,19 @@ TEST(PositionLqrConfig, BadInputNamesFieldValueAndLine) {
             std::string::npos) << e;
   e = errorOf("return_gain_per_s: 0\n");
   EXPECT_NE(e.find("test.yaml:1: return_gain_per_s: must be positive"), std::string::npos) << e;
+  e = errorOf("far_return_start_m: 8\nfar_return_full_m: 6\n");
+  EXPECT_NE(e.find("test.yaml:2: far_return_full_m: must be finite and above "
+                   "far_return_start_m = 8, got 6"),
+            std::string::npos) << e;
+  e = errorOf("far_return_start_m: .inf\nfar_return_tilt_deg: 90\n");
+  EXPECT_NE(e.find("test.yaml:2: far_return_tilt_deg: must be in (0, pi/2)"), std::string::npos)
+      << e;
+  e = errorOf("far_return_speed_m_s: 0\n");
+  EXPECT_NE(e.find("test.yaml:1: far_return_speed_m_s: must be positive"), std::string::npos)
+      << e;
+  e = errorOf("braking_thrust_floor: 1.5\n");
+  EXPECT_NE(e.find("test.yaml:1: braking_thrust_floor: must be in [0, 1], got 1.5"),
+            std::string::npos) << e;
   e = errorOf("xy: [1, 2\n");
   EXPECT_NE(e.find("not valid YAML"), std::string::npos) << e;
   EXPECT_THROW(loadPositionLqrConfig("/nonexistent/position_lqr.yaml"), ConfigError);

@@ -105,6 +105,20 @@ struct PositionLqrSettings {
   /// (0.37 m/s^2 on the Firefly) is left to the slow integral and the vehicle trails the
   /// reference by 4 cm. No effect for a vehicle without rotor drag.
   bool rotor_drag_feedforward = true;
+  /// The faster way back from far out: beyond far_return.start_m of horizontal distance from
+  /// the reference the feedback tilt bound, the cruise speed (of the cruise law and of the shaped
+  /// way back) and the shaped way back's acceleration (3/4 of the tilt's) are blended toward
+  /// far_return_tilt_rad and far_return_speed_m_s, fully at far_return.full_m. The flip's way
+  /// back (2-3.5 m) stays as above, so it still counts as level on its way home. Off: infinite
+  /// start_m. Measured: configs/controllers/position_lqr.yaml.
+  FarBlend far_return{5.0, 10.0};
+  double far_return_tilt_rad = 30.0 * M_PI / 180.0;
+  double far_return_speed_m_s = 10.0;
+  /// While braking a horizontal speed above the return speed (the share `excess` of the braking
+  /// tilt in use, 0-1), the tilt bound is taken on a vertical acceleration of at least
+  /// excess x this x g, and the vertical thrust raised up to that to carry the horizontal within
+  /// max_tilt_rad. 0: off (the bound on what the vertical loop asks for alone).
+  double braking_thrust_floor = 0.6;
 };
 
 /// Empty if `s` is usable, else a message naming the field and value.

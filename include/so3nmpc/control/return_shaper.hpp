@@ -34,10 +34,34 @@
 // goes 5.0 m off (max_position_error_m) instead of 3.4 m, level 0.95 s after it; from
 // 0.5 excess_speed 2.5 m and 1.38 s. With the coast, on by default, the overshoot past level
 // brakes most of the sideways speed: 2.2 m, 1.08 s.)
+//
+// Far from the goal (FarBlend, session 16) the cruise speed and a_max are blended toward faster
+// ones, and a reference that has been far out brakes with the far acceleration all the way in
+// (see step): from 25 m at rest the reference is within 1 m and slower than 0.5 m/s after 6.4 s
+// at 10 m/s and 4.25 m/s^2 (3/4 of 30 deg's) beyond 10 m, instead of 8.7 s at 4 m/s and 1.56
+// m/s^2 (3/4 of 12 deg's), so a sweep case thrown 25-30 m is home within its 10 s window.
 #include <Eigen/Core>
+#include <cmath>
+#include <limits>
 #include <string>
 
 namespace so3nmpc {
+
+/// How far out the faster way back applies: a weight that rises linearly from 0 at start_m to 1
+/// at full_m of distance from the goal. start_m infinite: off (weight 0 everywhere).
+struct FarBlend {
+  double start_m = std::numeric_limits<double>::infinity();
+  double full_m = std::numeric_limits<double>::infinity();
+  bool on() const { return std::isfinite(start_m); }
+  /// The weight at distance d [m], in [0, 1].
+  double weight(double d) const;
+  /// Its integral over [0, d] [m]: what a bound blended with the weight adds up to over d.
+  double integral(double d) const;
+};
+
+/// Empty if usable (off, or 0 <= start_m < full_m, both finite), else a message naming the
+/// field (prefixed with `prefix`) and value.
+std::string validate(const FarBlend& b, const std::string& prefix);
 
 struct ReturnShaperSettings {
   double cruise_speed_m_s = 4.0;
@@ -46,6 +70,13 @@ struct ReturnShaperSettings {
   double excess_speed_m_s = 1.6;
   double jerk_m_s3 = 3.0;
   double velocity_gain_per_s = 3.0;   ///< k_v
+  double position_gain_per_s = 0.6;   ///< k_p
+  /// Far from the goal the cruise speed and a_max are blended toward these (by far's weight at
+  /// the shaped reference's distance); the braking profile integrates the blended a_max, so it
+  /// can still be braked all the way in.
+  FarBlend far;
+  double far_cruise_speed_m_s = 4.0;
+  double far_accel_m_s2 = 1.03;
 };
 
 /// Empty if usable, else a message naming the field and value.
@@ -60,7 +91,6 @@ double unwantedSpeed(const Eigen::Vector2d& velocity, const Eigen::Vector2d& hom
 class ReturnShaper {
  public:
   using Vec2 = Eigen::Vector2d;
-  static constexpr double kPositionGain = 0.6;      ///< k_p [1/s]
   static constexpr double kAccelerationGain = 6.0;  ///< k_a [1/s]
   static constexpr double kBrakingShare = 0.8;
 
@@ -87,9 +117,12 @@ class ReturnShaper {
   /// Unit vector from offset d to the goal (zero at the goal).
   static Vec2 homeFrom(const Vec2& d);
   double speedToward(double dist) const;
+  /// a_max blended toward far_accel_m_s2 at distance dist.
+  double accelAt(double dist) const;
 
   ReturnShaperSettings s_;
   Vec2 d_ = Vec2::Zero(), u_ = Vec2::Zero(), w_ = Vec2::Zero(), j_ = Vec2::Zero();
+  double far_w_ = 0.0;  ///< the largest far weight since the seed
 };
 
 }  // namespace so3nmpc

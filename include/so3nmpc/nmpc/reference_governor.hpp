@@ -122,7 +122,7 @@ struct SpinTarget {
 /// up (cos of it is the share of the thrust that works against the sink), |omega_z| is at least
 /// min_spin_rad_s and the roll/pitch rate at most max_cross_rate_rad_s (faster, holding full
 /// thrust lets the turn run on past level: case 449 swung out to 37 deg), and no spin target
-/// applies (and every rotor works), every node's U_ss is every rotor at f_max, the collective
+/// applies (under one, spin_target_max_tilt_rad below) (and every rotor works), every node's U_ss is every rotor at f_max, the collective
 /// asked is their sum and the input weight the ordinary one: the NMPC takes rotors off full
 /// thrust only as far as its attitude error is worth it. Without both gates (spin and cross
 /// rate) the plan's own braking is better on the low-yaw cases (flip_recovery 1.79 -> 1.91 m,
@@ -132,10 +132,15 @@ struct SpinTarget {
 /// 332 cases lose less altitude (29.8 m in all), 2 more (by 0.02 m); noisy 887 -> 891; held-out
 /// seed 2 897 -> 903, none lost; flip_recovery, spiral and the squares unchanged. max_tilt_rad
 /// 0: off.
+/// Under the spin target too, with b3 within spin_target_max_tilt_rad of up (and the other
+/// gates above): the spin target's collective is the path's without its moments, which leaves
+/// a vehicle that is nearly level, falling and still spinning short of full thrust. 0: off.
+/// Measured: configs/controllers/nmpc.yaml.
 struct SinkCollective {
   double max_tilt_rad = 30.0 * M_PI / 180.0;
   double min_spin_rad_s = 2.0;
   double max_cross_rate_rad_s = 3.0;
+  double spin_target_max_tilt_rad = 45.0 * M_PI / 180.0;
 };
 
 struct GovernorSettings {
@@ -300,9 +305,11 @@ struct GovernedReference {
   /// SpinTarget applies: every node's attitude reference is R_spin with the rate omega_spin (in
   /// the frame of R_spin: the current spin about its b3), heading and yaw rate free. The path
   /// above is still planned: its moments set the collective (what they need of it), which the
-  /// target keeps, without the moments.
+  /// target keeps, without the moments (unless full_collective: then every rotor's f_max).
   bool spin_target = false;
-  /// SinkCollective applies: every node's U_ss is every rotor at f_max, the collective their sum.
+  /// SinkCollective applies (without the spin target, or under it within
+  /// spin_target_max_tilt_rad): every node's U_ss is every rotor at f_max, the collective their
+  /// sum.
   bool full_collective = false;
   Mat3 R_spin = Mat3::Identity();
   Vec3 omega_spin = Vec3::Zero();

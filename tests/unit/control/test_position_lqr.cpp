@@ -512,6 +512,7 @@ TEST(PositionLqr, FastVehiclesBrakeWithTheBrakingTilt) {
 TEST(PositionLqr, FarOutTheFlightBackCruises) {
   PositionLqrSettings s;
   s.return_jerk_m_s3 = 0.0;  // the cruise law, not the shaped way back
+  s.far_return = FarBlend{};  // and its near bounds (the far way back: below)
   const Eigen::Matrix3d K = PositionLqrController(firefly(), s).gains();
   const double v_back = K(0, 1) / K(0, 2) * s.max_position_error_m;
   const double a_brake = 0.5 * kGravity * std::tan(s.max_feedback_tilt_rad);
@@ -577,8 +578,9 @@ TEST(PositionLqr, TheCruiseComesHomeSoonerAndLevel) {
   PositionLqrSettings plain;
   plain.return_speed_m_s = 0.0;
   plain.return_jerk_m_s3 = 0.0;
-  PositionLqrSettings cruise;
-  cruise.return_jerk_m_s3 = 0.0;
+  plain.far_return = FarBlend{};  // the near laws (the far way back: below)
+  PositionLqrSettings cruise = plain;
+  cruise.return_speed_m_s = PositionLqrSettings{}.return_speed_m_s;
   double rate_plain = 0.0, rate = 0.0, over = 0.0;
   const double t_plain = fly(plain, &rate_plain, &over);
   const double t_cruise = fly(cruise, &rate, &over);
@@ -719,6 +721,94 @@ TEST(PositionLqr, TheShapedWayBackJoinsAMovingReference) {
   EXPECT_TRUE(handed_back);
   EXPECT_LT(err_after, 0.02);
   EXPECT_LT(max_rate, 0.8);
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// The far way back (the shipped settings: 5-10 m, 30 deg, 10 m/s), closed loop on a point mass,
+// with the shaped way back and with the cruise law alone: from 25 m at rest it comes home
+// (within 1 m, slower than 0.5 m/s, the sweep's home) at least 1.5 s sooner than without it, at
+// most 0.3 m past home, tilted at most the braking tilt (the shaped reference comes in above
+// its braking profile and brakes harder, see ReturnShaper::step); from 4 m (inside start_m, as
+// the flip's way back) it flies exactly as without it.
+TEST(PositionLqr, FarOutTheWayBackIsFasterAndStillBrakesIn) {
+  struct Result {
+    double home_s = std::numeric_limits<double>::infinity();
+    double overshoot = 0.0, max_tilt = 0.0;
+    Vec3 p_end = Vec3::Zero();
+  };
+  const auto fly = [](const PositionLqrSettings& st, double x0) {
+    PositionLqrController c(firefly(), st);
+    Vec3 p(x0, 0, 0), v = Vec3::Zero();
+    const double dt = 0.005;
+    Result r;
+    for (int k = 0; k < 4000; ++k) {
+      const double t = k * dt;
+      const AttitudeTarget a = c.update(state(t, p, v), hoverReference(Vec3::Zero()));
+      const Vec3 b3 = a.R_d.col(2);
+      r.max_tilt = std::max(r.max_tilt, std::acos(std::min(1.0, b3.z())));
+      v += dt * (a.thrust_N / firefly().mass() * b3 - kGravity * Vec3::UnitZ());
+      p += dt * v;
+      r.overshoot = std::max(r.overshoot, -p.x());
+      if (!std::isfinite(r.home_s) && p.norm() < 1.0 && v.norm() < 0.5) r.home_s = t;
+    }
+    r.p_end = p;
+    return r;
+  };
+  for (const double jerk : {PositionLqrSettings{}.return_jerk_m_s3, 0.0}) {
+    PositionLqrSettings far;
+    far.return_jerk_m_s3 = jerk;  // 0: the cruise law
+    PositionLqrSettings near_only = far;
+    near_only.far_return = FarBlend{};  // off
+    const Result slow = fly(near_only, 25.0), fast = fly(far, 25.0);
+    std::printf("jerk %.0f: home from 25 m: %.2f s, far way back %.2f s (overshoot %.2f m, tilt "
+                "%.1f deg)\n", jerk, slow.home_s, fast.home_s, fast.overshoot,
+                fast.max_tilt * 180.0 / M_PI);
+    ASSERT_TRUE(std::isfinite(fast.home_s));
+    EXPECT_LT(fast.home_s, slow.home_s - 1.5);
+    EXPECT_LT(fast.overshoot, 0.3);
+    EXPECT_LE(fast.max_tilt, far.max_braking_tilt_rad + 1e-9);
+    const Result a = fly(near_only, 4.0), b = fly(far, 4.0);
+    EXPECT_EQ(a.home_s, b.home_s);
+    EXPECT_EQ(a.p_end, b.p_end);
+  }
+}
+
+}  // namespace
+}  // namespace so3nmpc
+
+namespace so3nmpc {
+namespace {
+
+// Thrown outward at 12 m/s while 0.7 m above the reference and climbing at 2 m/s (a fall
+// arrested at full thrust, the attitude loop still braking its spin), the vertical loop asks
+// for the least thrust: without the braking
+// floor the tilt bound on that vertical leaves the horizontal speed all but unbraked; with it the
+// command brakes at several m/s^2 within the tilt limit, and with the vehicle level and slow
+// (no unwanted speed) the floor changes nothing.
+TEST(PositionLqr, TheBrakingFloorGivesTheTiltAThrustToBrakeWith) {
+  const auto braking = [](double floor, const Vec3& v) {
+    PositionLqrSettings st;
+    st.braking_thrust_floor = floor;
+    PositionLqrController c(firefly(), st);
+    c.innerLoopFollowed(false);  // the attitude loop still brakes the spin: the cruise law flies
+    const AttitudeTarget a =
+        c.update(state(0.0, Vec3(5.0, 0.0, 0.7), v), hoverReference(Vec3::Zero()));
+    const Vec3 T = a.thrust_N * a.R_d.col(2);
+    EXPECT_LE(std::atan2(std::hypot(T.x(), T.y()), T.z()), st.max_tilt_rad + 1e-9);
+    return -T.x() / firefly().mass();  // horizontal deceleration [m/s^2]
+  };
+  const Vec3 thrown(12.0, 0.0, 2.0);
+  const double without = braking(0.0, thrown), with = braking(0.6, thrown);
+  std::printf("braking at 12 m/s while climbing: %.2f m/s^2 without the floor, %.2f with it\n",
+              without, with);
+  EXPECT_GT(with, 4.0);
+  EXPECT_GT(with, without + 2.0);
+  EXPECT_DOUBLE_EQ(braking(0.0, Vec3(0.5, 0.0, 0.0)), braking(0.6, Vec3(0.5, 0.0, 0.0)));
 }
 
 }  // namespace

@@ -12,6 +12,8 @@ using Vec2 = Eigen::Vector2d;
 
 struct Flight {
   double arrived_s = std::numeric_limits<double>::infinity();  ///< |d| < 5 cm, |u| < 5 cm/s
+  /// |d| < 1 m, |u| < 0.5 m/s: what the attitude sweep counts as home.
+  double near_s = std::numeric_limits<double>::infinity();
   double max_speed = 0.0, max_accel = 0.0, max_jerk = 0.0;
   double max_dist = 0.0;
   double overshoot = 0.0;  ///< furthest past the goal along the start direction [m]
@@ -33,6 +35,8 @@ Flight fly(const ReturnShaperSettings& s, const Vec2& d0, const Vec2& u0, const 
     f.overshoot = std::max(f.overshoot, -r.offset().dot(along));
     if (!std::isfinite(f.arrived_s) && r.offset().norm() < 0.05 && r.velocity().norm() < 0.05)
       f.arrived_s = k * dt;
+    if (!std::isfinite(f.near_s) && r.offset().norm() < 1.0 && r.velocity().norm() < 0.5)
+      f.near_s = k * dt;
   }
   return f;
 }
@@ -119,6 +123,60 @@ TEST(ReturnShaper, SeedAndDegenerateSteps) {
   EXPECT_LT(r.offset().norm(), 1e-12);
 }
 
+// The far blend: 0 up to start_m, 1 from full_m, linear between; its integral is the integral
+// of that weight (checked against the trapezoidal rule).
+TEST(FarBlend, WeightAndItsIntegral) {
+  FarBlend off;
+  EXPECT_FALSE(off.on());
+  EXPECT_EQ(off.weight(100.0), 0.0);
+  EXPECT_EQ(off.integral(100.0), 0.0);
+  FarBlend b;
+  b.start_m = 4.0;
+  b.full_m = 10.0;
+  EXPECT_EQ(b.weight(3.0), 0.0);
+  EXPECT_NEAR(b.weight(7.0), 0.5, 1e-12);
+  EXPECT_EQ(b.weight(25.0), 1.0);
+  double sum = 0.0;
+  const double h = 1e-3;
+  for (double d = 0.0; d < 20.0 - 1e-9; d += h) {
+    sum += 0.5 * h * (b.weight(d) + b.weight(d + h));
+    if (std::abs(d + h - std::round(d + h)) < 1e-9) {
+      EXPECT_NEAR(b.integral(d + h), sum, 1e-6) << "d = " << d + h;
+    }
+  }
+  EXPECT_TRUE(validate(b, "x.").empty());
+  b.full_m = 4.0;
+  EXPECT_NE(validate(b, "x.").find("x.full_m"), std::string::npos);
+  b.start_m = -1.0;
+  EXPECT_NE(validate(b, "x.").find("x.start_m"), std::string::npos);
+}
+
+// Far out the way back cruises faster and accelerates harder, and still brakes in: from 25 m at
+// rest it is within 1 m (slower than 0.5 m/s, the sweep's home) 2 s sooner than without the
+// blend (measured 7.1 s against 9.9 s), within the far bounds, without an overshoot of note, and
+// settles (5 cm) within 15 s; inside start_m it flies as without it.
+TEST(ReturnShaper, FarOutItFliesTheFarBoundsAndStillBrakesIn) {
+  ReturnShaperSettings near_only;
+  ReturnShaperSettings s;
+  s.far.start_m = 5.0;
+  s.far.full_m = 10.0;
+  s.far_cruise_speed_m_s = 8.0;
+  s.far_accel_m_s2 = 3.4;
+  const Flight slow = fly(near_only, Vec2(25.0, 0.0), Vec2::Zero(), Vec2::Zero());
+  const Flight fast = fly(s, Vec2(25.0, 0.0), Vec2::Zero(), Vec2::Zero());
+  EXPECT_LT(fast.near_s, slow.near_s - 2.0);
+  EXPECT_LT(fast.arrived_s, 15.0);
+  EXPECT_GT(fast.max_speed, near_only.cruise_speed_m_s + 1.0);
+  EXPECT_LE(fast.max_speed, s.far_cruise_speed_m_s + 0.05);
+  EXPECT_LE(fast.max_accel, s.far_accel_m_s2 + 1e-9);
+  EXPECT_LT(fast.overshoot, 0.1);
+  // From within start_m: the same flight either way.
+  const Flight a = fly(near_only, Vec2(0.0, 4.0), Vec2::Zero(), Vec2::Zero());
+  const Flight b = fly(s, Vec2(0.0, 4.0), Vec2::Zero(), Vec2::Zero());
+  EXPECT_EQ(a.arrived_s, b.arrived_s);
+  EXPECT_EQ(a.max_accel, b.max_accel);
+}
+
 TEST(ReturnShaper, RejectsBadSettings) {
   const auto message = [](ReturnShaperSettings s) { return validate(s); };
   ReturnShaperSettings s;
@@ -132,6 +190,12 @@ TEST(ReturnShaper, RejectsBadSettings) {
   s.cruise_speed_m_s = std::numeric_limits<double>::quiet_NaN();
   EXPECT_NE(message(s).find("cruise_speed_m_s"), std::string::npos);
   EXPECT_THROW(ReturnShaper{s}, std::invalid_argument);
+  s = {};
+  s.far.start_m = 5.0;  // full_m still infinite
+  EXPECT_NE(message(s).find("far.full_m"), std::string::npos);
+  s.far.full_m = 10.0;
+  s.far_accel_m_s2 = 0.0;
+  EXPECT_NE(message(s).find("far_accel_m_s2"), std::string::npos);
 }
 
 }  // namespace

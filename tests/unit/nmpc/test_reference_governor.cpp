@@ -661,7 +661,7 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
 // Sinking near level in a yaw spin (|T_d| at the position loop's cap, b3 within 30 deg of up,
 // |omega_z| >= 2 rad/s, roll/pitch rate <= 3 rad/s): the plan asks for full collective on every
 // node (SinkCollective); not without the spin, with a faster roll/pitch rate, tilted further,
-// when the position loop asks for less, or with it off.
+// when the position loop asks for less, or with it off; under the spin target up to 45 deg.
 TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   AttitudeTarget t = hoverTarget();
@@ -676,12 +676,33 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
                        &out));
     EXPECT_FALSE(out.full_collective);  // 60 deg: too far from up
     EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, target, lo, f_max, &out));
-    EXPECT_FALSE(out.full_collective && out.spin_target) << "never both";
     return out.full_collective;
   };
   const Vec3 spin(1.5, -2.0, -5.0);  // 2.5 rad/s across, 5 rad/s about b3
   EXPECT_TRUE(full(15.0, spin, t));
   EXPECT_TRUE(full(18.0, spin, t));
+  // Under the spin target (tilted beyond its 20 deg exit, spinning faster than 3 rad/s): up to
+  // spin_target_max_tilt (45 deg), with the same gates.
+  const auto under_spin = [&](double tilt_deg, const Vec3& w, const GovernorSettings& s = {}) {
+    ReferenceGovernor g = makeGovernor(s);
+    GovernedReference out;
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(60.0 * kDeg, 0.0, 0.0)), w, t, lo, hi, &out));
+    EXPECT_FALSE(out.full_collective);  // 60 deg: too far from up
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, t, lo, hi, &out));
+    EXPECT_TRUE(out.spin_target);
+    return out.full_collective;
+  };
+  const Vec3 fast_spin(1.5, -2.0, -8.0);
+  EXPECT_TRUE(under_spin(30.0, fast_spin));
+  EXPECT_TRUE(under_spin(44.0, fast_spin));
+  EXPECT_FALSE(under_spin(50.0, fast_spin));                 // beyond 45 deg
+  EXPECT_FALSE(under_spin(30.0, Vec3(2.5, -2.5, -8.0)));    // 3.5 rad/s across
+  GovernorSettings no_spin_full;
+  no_spin_full.sink.spin_target_max_tilt_rad = 0.0;
+  EXPECT_FALSE(under_spin(30.0, fast_spin, no_spin_full));
+  GovernorSettings bad_spin;
+  bad_spin.sink.spin_target_max_tilt_rad = M_PI / 2;
+  EXPECT_NE(validate(bad_spin).find("sink.spin_target_max_tilt_rad"), std::string::npos);
   GovernorSettings narrow;  // (beyond 20 deg the spin target applies to this spin anyway)
   narrow.sink.max_tilt_rad = 10.0 * kDeg;
   EXPECT_FALSE(full(15.0, spin, t, narrow));            // beyond max_tilt
