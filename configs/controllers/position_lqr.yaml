@@ -124,8 +124,9 @@ rotor_drag_feedforward: true
 # collective under the spin target (configs/controllers/nmpc.yaml) and the braking floor below,
 # 1003-case sweep: 905 home instead of 900 (161, 324, 557, 625, 905 gained, none lost); with
 # noise and a 5 ms delay 901 instead of 894; seed 2 912 instead of 906. At 25 deg and 8 m/s: 901
-# (88, 419, 529, 937 still flying home when the window closes). The collective without the far
-# way back: 879 (session 15). flip_recovery, spiral and the squares unchanged.
+# (88, 419, 529, 937 still flying home when the window closes); at 35 deg and 12 m/s 905, the
+# same cases. The collective without the far way back: 879 (session 15). flip_recovery, spiral
+# and the squares unchanged.
 far_return_start_m: 5.0
 far_return_full_m: 10.0
 far_return_tilt_deg: 30.0
