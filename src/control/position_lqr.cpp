@@ -182,8 +182,9 @@ PositionLqrController::PositionLqrController(const Vehicle& vehicle,
     r.far = s_.far_return;
     // Far out never slower than near (as the feedback tilt's blend, below).
     r.far_cruise_speed_m_s = std::max(s_.far_return_speed_m_s, s_.return_speed_m_s);
-    r.far_accel_m_s2 = std::max(
-        r.accel_m_s2, 0.75 * kGravity * std::tan(std::min(s_.far_return_tilt_rad, s_.max_tilt_rad)));
+    r.far_accel_m_s2 =
+        std::max(r.accel_m_s2,
+                 0.75 * kGravity * std::tan(std::min(s_.far_return_tilt_rad, s_.max_tilt_rad)));
     shaper_ = ReturnShaper(r);
   }
   if (!(envelope_.max_thrust_N > mass_kg_ * kGravity)) {

@@ -56,8 +56,6 @@ std::string validate(const ReturnShaperSettings& s) {
     e << "excess_speed_m_s must be positive, got " << s.excess_speed_m_s;
   else if (!positive(s.jerk_m_s3))
     e << "jerk_m_s3 must be positive, got " << s.jerk_m_s3;
-  else if (!positive(s.position_gain_per_s))
-    e << "position_gain_per_s must be positive, got " << s.position_gain_per_s;
   else if (!positive(s.velocity_gain_per_s))
     e << "velocity_gain_per_s must be positive, got " << s.velocity_gain_per_s;
   else if (!positive(s.far_cruise_speed_m_s))
@@ -72,8 +70,8 @@ ReturnShaper::ReturnShaper(const ReturnShaperSettings& s) : s_(s) {
   if (!err.empty()) throw std::invalid_argument("ReturnShaper: " + err);
 }
 
-double ReturnShaper::accelAt(double dist) const {
-  return s_.accel_m_s2 + (s_.far_accel_m_s2 - s_.accel_m_s2) * s_.far.weight(dist);
+double ReturnShaper::accelFor(double w) const {
+  return s_.accel_m_s2 + (s_.far_accel_m_s2 - s_.accel_m_s2) * w;
 }
 
 double ReturnShaper::speedToward(double dist) const {
@@ -82,7 +80,7 @@ double ReturnShaper::speedToward(double dist) const {
   // v^2 / 2 = the braking share of the blended a_max integrated over the way in (the braking
   // itself may use more, see step).
   const double far_reach = (s_.far_accel_m_s2 - s_.accel_m_s2) * s_.far.integral(dist);
-  return std::min({cruise, s_.position_gain_per_s * dist,
+  return std::min({cruise, kPositionGain * dist,
                    std::sqrt(std::max(0.0, 2.0 * kBrakingShare * s_.accel_m_s2 * dist +
                                                2.0 * kBrakingShare * far_reach))});
 }
@@ -104,7 +102,7 @@ ReturnShaper::Vec2 ReturnShaper::homeFrom(const Vec2& d) {
 double ReturnShaper::accelLimit(const Vec2& home, const Vec2& u, double speed) const {
   const double excess = unwantedSpeed(u, home, speed);
   const double f = std::clamp((excess - s_.excess_speed_m_s) / s_.excess_speed_m_s, 0.0, 1.0);
-  const double a = accelAt(d_.norm());
+  const double a = accelFor(s_.far.weight(d_.norm()));
   return a + std::max(0.0, s_.braking_accel_m_s2 - a) * f;
 }
 
@@ -136,7 +134,7 @@ void ReturnShaper::step(double dt) {
   // braking profile, and the near bound alone then carried it past the goal (from 25 m at
   // rest, a_max 1.03 / far 3.4 m/s^2: 1.25 m; from 15 m, 1.55 / 3.4: 0.4 m).
   if (a_raw.dot(u_) < 0.0)
-    a_lim = std::max(a_lim, s_.accel_m_s2 + (s_.far_accel_m_s2 - s_.accel_m_s2) * far_w_);
+    a_lim = std::max(a_lim, accelFor(far_w_));
   const Vec2 a_des = clipNorm(a_raw, a_lim);
   // Braking harder turns harder in proportion, so reaching (and leaving) the braking
   // acceleration takes no longer than reaching the cruise's.

@@ -83,7 +83,13 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   ifPresent(root, "", "braking_thrust_floor",
             [&](auto& v, auto& f) { s.braking_thrust_floor = rd.number(v, f); });
   const std::string err = validate(s);
-  if (!err.empty()) detail::failValidation(rd, root, err, {{"max_tilt_rad", "max_tilt_deg"}, {"max_feedback_tilt_rad", "max_feedback_tilt_deg"}, {"max_braking_tilt_rad", "max_braking_tilt_deg"}, {"far_return_tilt_rad", "far_return_tilt_deg"}});
+  if (!err.empty()) {
+    detail::failValidation(rd, root, err,
+                           {{"max_tilt_rad", "max_tilt_deg"},
+                            {"max_feedback_tilt_rad", "max_feedback_tilt_deg"},
+                            {"max_braking_tilt_rad", "max_braking_tilt_deg"},
+                            {"far_return_tilt_rad", "far_return_tilt_deg"}});
+  }
   return s;
 }
 

@@ -70,7 +70,6 @@ struct ReturnShaperSettings {
   double excess_speed_m_s = 1.6;
   double jerk_m_s3 = 3.0;
   double velocity_gain_per_s = 3.0;   ///< k_v
-  double position_gain_per_s = 0.6;   ///< k_p
   /// Far from the goal the cruise speed and a_max are blended toward these (by far's weight at
   /// the shaped reference's distance); the braking profile integrates the blended a_max, so it
   /// can still be braked all the way in.
@@ -91,6 +90,7 @@ double unwantedSpeed(const Eigen::Vector2d& velocity, const Eigen::Vector2d& hom
 class ReturnShaper {
  public:
   using Vec2 = Eigen::Vector2d;
+  static constexpr double kPositionGain = 0.6;      ///< k_p [1/s]
   static constexpr double kAccelerationGain = 6.0;  ///< k_a [1/s]
   static constexpr double kBrakingShare = 0.8;
 
@@ -117,8 +117,8 @@ class ReturnShaper {
   /// Unit vector from offset d to the goal (zero at the goal).
   static Vec2 homeFrom(const Vec2& d);
   double speedToward(double dist) const;
-  /// a_max blended toward far_accel_m_s2 at distance dist.
-  double accelAt(double dist) const;
+  /// a_max blended toward far_accel_m_s2 by far weight w.
+  double accelFor(double w) const;
 
   ReturnShaperSettings s_;
   Vec2 d_ = Vec2::Zero(), u_ = Vec2::Zero(), w_ = Vec2::Zero(), j_ = Vec2::Zero();

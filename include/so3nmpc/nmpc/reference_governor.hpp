@@ -122,9 +122,10 @@ struct SpinTarget {
 /// up (cos of it is the share of the thrust that works against the sink), |omega_z| is at least
 /// min_spin_rad_s and the roll/pitch rate at most max_cross_rate_rad_s (faster, holding full
 /// thrust lets the turn run on past level: case 449 swung out to 37 deg), and no spin target
-/// applies (under one, spin_target_max_tilt_rad below) (and every rotor works), every node's U_ss is every rotor at f_max, the collective
-/// asked is their sum and the input weight the ordinary one: the NMPC takes rotors off full
-/// thrust only as far as its attitude error is worth it. Without both gates (spin and cross
+/// applies (under one, see spin_target_max_tilt_rad below; and every rotor works), every node's
+/// U_ss is every rotor at f_max, the collective asked is their sum and the input weight the
+/// ordinary one: the NMPC takes rotors off full thrust only as far as its attitude error is
+/// worth it. Without both gates (spin and cross
 /// rate) the plan's own braking is better on the low-yaw cases (flip_recovery 1.79 -> 1.91 m,
 /// 100-case sweep case 99 2.85 -> 4.19 m); the spin gate alone is not needed (min_spin_rad_s 0:
 /// 1.787 m, 2.84 m, and the same 898 of 1003 with 1.7 m less lost in all; it stays at the value
