@@ -582,7 +582,9 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   // ordinary plan (which asks for the cross rate to stop as well) was measured quicker: the turn
   // comes back up by itself, and the circle's miss of b3_d, often 30-45 deg there, is not flown.
   const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
-  if (cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead) return false;
+  // Slow turns are not left to it: stopped and brought back, they sit near upside down.
+  if (rate > kRoundBottomMinRate && cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead)
+    return false;
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   const double acc = settings_.saving_acceleration_fraction * top;
   const double dec = settings_.saving_deceleration_fraction * top;
@@ -594,19 +596,31 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   if (theta_t + stop_angle <= horizon) return false;
   // Otherwise choose the way with the shorter time below the horizon (where the thrust pushes
   // the vehicle down). Back: braking from the rate at the horizon, then speeding up from rest
-  // back to it. On: along the circle, below the horizon from 3/2 pi to 1/2 pi before the goal, at
-  // the present rate (capped, not sped up: a bound on the profile) and braking at dec toward it.
+  // back to it. On: along the circle, below the horizon from 3/2 pi to 1/2 pi before the goal,
+  // speeding up from the present rate at acc (as the path's own profile does) to the cap and
+  // braking at dec toward the goal. Planned at the present rate alone, a slow turn away near
+  // upside down (1003-case sweep at a quarter of the gyro range, case 883: 157 deg, 2.7 rad/s
+  // away) was stopped and brought back with the thrust pointing down, 4.89 m lost where the
+  // floor optimum goes on round and loses 1.93 m.
   const double v_h =
       theta_t < horizon ? std::sqrt(std::max(0.0, v0 * v0 - 2.0 * rev * (horizon - theta_t))) : v0;
   const double back = v_h / rev + std::sqrt(2.0 * (theta_t + stop_angle - horizon) / acc);
-  const double v = std::min(rate, tilt_rate_cap_);
-  const double brake_at = std::max(0.0, goal - v * v / (2.0 * dec));  // where braking starts
-  // Time from x0 to x1 (x from here along the way round, x1 <= goal): cruise, then the braking
-  // parabola v(x) = sqrt(2 dec (goal - x)).
+  const double cap = tilt_rate_cap_;
+  const double v = std::min(rate, cap);
+  // Speeding up on [0, x_a], at the cap on [x_a, x_b], braking on [x_b, goal]; where speeding up
+  // meets braking below the cap, x_a = x_b there.
+  double x_a = (cap * cap - v * v) / (2.0 * acc);
+  double x_b = std::max(0.0, goal - cap * cap / (2.0 * dec));
+  if (x_a > x_b) {
+    x_a = x_b = std::clamp((2.0 * dec * goal - v * v) / (2.0 * (acc + dec)), 0.0, goal);
+  }
   const auto timeBetween = [&](double x0, double x1) {
     double t = 0.0;
-    if (x0 < brake_at) t += (std::min(x1, brake_at) - x0) / v;
-    const double b0 = std::max(x0, brake_at);
+    const double a0 = std::min(x0, x_a), a1 = std::min(x1, x_a);
+    if (a1 > a0) t += (std::sqrt(v * v + 2.0 * acc * a1) - std::sqrt(v * v + 2.0 * acc * a0)) / acc;
+    const double c0 = std::clamp(x0, x_a, x_b), c1 = std::clamp(x1, x_a, x_b);
+    if (c1 > c0) t += (c1 - c0) / cap;
+    const double b0 = std::max(x0, x_b);
     if (x1 > b0) t += std::sqrt(2.0 * (goal - b0) / dec) - std::sqrt(2.0 * (goal - x1) / dec);
     return t;
   };

@@ -126,9 +126,11 @@ struct OneCase {
   SweepCase initial;
   SweepCaseResult result;
 };
-OneCase flySweepCase(Controller& c, int i, int random_cases = 100, RunResult* run = nullptr) {
+OneCase flySweepCase(Controller& c, int i, int random_cases = 100, RunResult* run = nullptr,
+                     double rate_fraction = 1.0) {
   AttitudeSweepSettings s;
   s.random_cases = random_cases;
+  s.rate_fraction = rate_fraction;
   const std::vector<SweepCase> cases =
       attitudeSweepCases(s, firefly().params().omega_max_rad_s, 1);
   c.reset();
@@ -258,8 +260,31 @@ TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
   }
 }
 
+// Slow turns away from up near upside down (cases 883, 210 and 651 of the 1003-case sweep at a
+// quarter of the gyro range: 157, 156 and 151 deg, 2.7-3.7 rad/s) go on round the long way
+// instead of being stopped and brought back with the thrust pointing down: 2.50, 2.02 and 2.01 m
+// lost (least possible, so3nmpc_floor: 1.93, 1.25 and 1.66 m); stopped (the long way off), 4.9,
+// 4.3 and 4.2 m, within a metre of a crash from the 5 m hover.
+TEST(PaperTargetsNmpc, ASlowTurnAwayNearUpsideDownGoesOnRound) {
+  auto c = makeController("nmpc", firefly());
+  ControllerConfig no_round;
+  no_round.nmpc = nmpc::NmpcControllerSettings{};
+  no_round.nmpc->governor.long_way = false;
+  auto stopped = makeController("nmpc", firefly(), no_round);
+  for (const int i : {883, 210, 651}) {
+    const OneCase k = flySweepCase(*c, i, 1000, nullptr, 0.25);
+    EXPECT_LT(k.initial.R_WB(2, 2), -0.85) << "case " << i << " no longer starts beyond 148 deg";
+    EXPECT_LT(k.initial.omega_B.norm(), 4.5) << "case " << i << " no longer a slow turn";
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_LT(k.result.metrics.altitude_loss_m, 3.0) << "case " << i;
+    const OneCase s = flySweepCase(*stopped, i, 1000, nullptr, 0.25);
+    EXPECT_GT(s.result.metrics.altitude_loss_m, 4.0) << "case " << i;
+  }
+}
+
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103
-// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it); the 8 others
+// cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it, 0.990 on the
+// default 1003 cases, which all come home at 0.25); the 8 others
 // crash, 6 of them where tools/recovery_floor.py finds no schedule losing less than 5.7 m
 // (evidence, not proof: case 49's 5.3 m is beaten by the NMPC's 4.4 m; docs/experiments.md), so
 // 1.0 is out of reach (issue 4); on cases 29 and 82 it finds 4.7-4.8 m, which the NMPC misses.

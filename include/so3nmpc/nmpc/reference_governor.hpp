@@ -206,18 +206,20 @@ struct GovernorSettings {
   /// axis, keeping all of that rate; straight away from b3_d that is through upside down), when
   /// that keeps b3 below the horizon, where the thrust pushes the vehicle down, for less time
   /// than stopping and coming back (estimates: braking at saving_reversal_fraction and speeding
-  /// up at saving_acceleration_fraction of maxTiltAcceleration; going on at the present rate,
-  /// capped, braking at saving_deceleration_fraction toward the circle's closest approach to
-  /// b3_d): a pilot finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
+  /// up at saving_acceleration_fraction of maxTiltAcceleration; going on from the present rate,
+  /// sped up at saving_acceleration_fraction to the rate cap as the path's profile is, braking at
+  /// saving_deceleration_fraction toward the circle's closest approach to b3_d): a pilot
+  /// finishes the loop. 1003-case sweep, case 886 (26 deg, 13.9 rad/s away about
   /// pitch): stopping took b3 to 166 deg and 6.74 m from a 30 m hover, going on 1.72 m; case 562
   /// (82 deg, 5.3 rad/s away and 10.5 across) 5.92 m coming back, 1.41 m on its circle. Only
   /// with every rotor working, the spin target off and |omega_z| below spin.min_rate_rad_s (a
   /// fast spin is the spin target's: without this gate the 100-case sweep falls from 95 to 74 of
-  /// 103), and not for a turn mostly across the tilt axis near its circle's lowest point
-  /// (kRoundBottomAhead: it comes back up by itself). Chosen once and kept (as the sticky axis)
-  /// until the angle left to the closest approach is back below pi - sticky_band_rad; given up if
-  /// the turn about that axis stops or reverses, a rotor is lost, or the spin about b3 reaches
-  /// spin.min_rate_rad_s (after which it is armed again only below 0.8 of that, until released).
+  /// 103), and not for a fast turn mostly across the tilt axis near its circle's lowest point
+  /// (kRoundBottomAhead, kRoundBottomMinRate: it comes back up by itself). Chosen once and kept
+  /// (as the sticky axis) until the angle left to the closest approach is back below
+  /// pi - sticky_band_rad; given up if the turn about that axis stops or reverses, a rotor is
+  /// lost, or the spin about b3 reaches spin.min_rate_rad_s (after which it is armed again only
+  /// below 0.8 of that, until released).
   /// Arming ends a half-turn schedule (its collective lead would read the turn toward upside down
   /// as turning up). docs/experiments.md has the sweeps.
   bool long_way = true;
@@ -390,6 +392,12 @@ class ReferenceGovernor {
   /// (lowest point 35 and 24 deg ahead) lose 1.38 and 6.45 m instead of 0.82 and 2.47 m; case
   /// 911 (45 deg) is taken round, 3.12 m instead of 7.66 m (docs/experiments.md).
   static constexpr double kRoundBottomAhead = 40.0 * M_PI / 180.0;
+  /// ... and whose roll/pitch rate is above this [rad/s] (856 and 39 turn at 16-17 rad/s). A
+  /// slow turn does not come back up by itself in time: at a quarter of the gyro range, cases
+  /// 883 and 210 (157 and 156 deg, 2.7 and 3.5 rad/s, lowest point 6-10 deg ahead) were stopped
+  /// and brought back with the thrust pointing down, 4.89 and 4.30 m lost of the 5 m hover;
+  /// taken round, 2.50 and 2.02 m (floor optima 1.93 and 1.25 m).
+  static constexpr double kRoundBottomMinRate = 5.0;
   /// Whether GovernorSettings::long_way applies with tilt axis a, b3_d in body axes z_d and tilt
   /// theta_t; if it does, the body axis to go round about (the roll/pitch rate's) in *round_axis.
   bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d, double theta_t,

@@ -658,6 +658,35 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
   }
 }
 
+// A slow turn away near upside down goes on round too. The way on is estimated sped up from the
+// present rate, as the path's profile flies it: 150 deg tilted, 4 rad/s straight away, going on
+// (through upside down) keeps b3 below the horizon for less time than stopping and coming back,
+// which at 4 rad/s held it would not. Mostly across its tilt axis near its circle's lowest point
+// (157 deg, 1 rad/s away and 2.5 across, as sweep case 883 at a quarter of the gyro range), the
+// slow turn is taken round as well; at twice the rate (over kRoundBottomMinRate) it is left to
+// the ordinary plan, which stops it and comes back.
+TEST(ReferenceGovernor, ASlowTurnAwayNearUpsideDownGoesOnRound) {
+  const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
+  const AttitudeTarget t = hoverTarget();
+  const auto planned = [&](double tilt_deg, const Vec3& w) {
+    ReferenceGovernor g = makeGovernor();
+    GovernedReference out;
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+    EXPECT_TRUE(g.plan(so3::exp(Vec3(tilt_deg * kDeg, 0.0, 0.0)), w, t, lo, hi, &out));
+    return out;
+  };
+  // Straight away at 4 rad/s: on through upside down, 210 deg to go (held at the present rate,
+  // going on was estimated at about 0.5 s below the horizon against 0.3 s back); at 1 rad/s
+  // stopping is quicker.
+  EXPECT_NEAR(planned(150.0, Vec3(4.0, 0.0, 0.0)).theta_tilt, 210.0 * kDeg, 1e-6);
+  EXPECT_NEAR(planned(150.0, Vec3(1.0, 0.0, 0.0)).theta_tilt, 150.0 * kDeg, 1e-6);
+  // Across near the lowest point: round on its circle (189 deg to its closest approach) at
+  // 2.7 rad/s, back at 5.4 rad/s.
+  const Vec3 across(1.0, 2.5, 0.0);
+  EXPECT_GT(planned(157.0, across).theta_tilt, M_PI);
+  EXPECT_NEAR(planned(157.0, 2.0 * across).theta_tilt, 157.0 * kDeg, 1e-6);
+}
+
 // Sinking near level in a yaw spin (|T_d| at the position loop's cap, b3 within 30 deg of up,
 // |omega_z| >= 2 rad/s, roll/pitch rate <= 3 rad/s): the plan asks for full collective on every
 // node (SinkCollective); not without the spin, with a faster roll/pitch rate, tilted further,
