@@ -235,6 +235,7 @@ void ReferenceGovernor::reset() {
   have_sticky_ = false;
   long_way_ = false;
   long_way_spun_ = false;
+  round_bottom_left_ = false;
   overshoot_ = false;
   coasting_ = false;
   coast_used_ = false;
@@ -560,7 +561,7 @@ bool ReferenceGovernor::stickyAxisInBody(const Mat3& R, Vec3* a) const {
 
 bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d,
                                         double theta_t, const RotorVec& f_min,
-                                        const RotorVec& f_max, Vec3* round_axis) const {
+                                        const RotorVec& f_max, Vec3* round_axis) {
   const double v0 = -omega_B.dot(a);  // the rate away from b3_d
   if (!settings_.long_way || !(v0 > 0.0) || !allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
     return false;
@@ -582,9 +583,14 @@ bool ReferenceGovernor::longWayIsBetter(const Vec3& omega_B, const Vec3& a, cons
   // ordinary plan (which asks for the cross rate to stop as well) was measured quicker: the turn
   // comes back up by itself, and the circle's miss of b3_d, often 30-45 deg there, is not flown.
   const Eigen::Vector2d cross = omega_B.head<2>() + v0 * a.head<2>();
-  // Slow turns are not left to it: stopped and brought back, they sit near upside down.
-  if (rate > kRoundBottomMinRate && cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead)
-    return false;
+  // Slow turns are not left to it: stopped and brought back, they sit near upside down. A fast
+  // one left to it stays left while the plan brakes it through the slow rates (case 974 of the
+  // 1003-case sweep, 121 deg, 12 rad/s: taken round once braked to 4.3 rad/s, 6.32 m lost from
+  // 30 m instead of 4.98 m).
+  if (cross.norm() >= 0.5 * v0 && goal - M_PI < kRoundBottomAhead) {
+    if (rate > kRoundBottomMinRate) round_bottom_left_ = true;
+    if (round_bottom_left_) return false;
+  }
   const double top = maxTiltAcceleration(*vehicle_, f_min, f_max, a);
   const double acc = settings_.saving_acceleration_fraction * top;
   const double dec = settings_.saving_deceleration_fraction * top;

@@ -401,7 +401,7 @@ class ReferenceGovernor {
   /// Whether GovernorSettings::long_way applies with tilt axis a, b3_d in body axes z_d and tilt
   /// theta_t; if it does, the body axis to go round about (the roll/pitch rate's) in *round_axis.
   bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d, double theta_t,
-                       const RotorVec& f_min, const RotorVec& f_max, Vec3* round_axis) const;
+                       const RotorVec& f_min, const RotorVec& f_max, Vec3* round_axis);
   /// The sticky axis (world) in the horizontal plane of R's body frame, unit, in *a; false (and
   /// *a untouched) where it is too close to b3 to give a tilt direction.
   bool stickyAxisInBody(const Mat3& R, Vec3* a) const;
@@ -417,6 +417,8 @@ class ReferenceGovernor {
   bool have_sticky_ = false;
   bool long_way_ = false;  ///< going round the long way (see GovernorSettings::long_way)
   bool long_way_spun_ = false;  ///< the long way was given up for the spin since reset()
+  /// a fast turn near its circle's lowest point was left to the ordinary plan since reset()
+  bool round_bottom_left_ = false;
   bool overshoot_ = false;  ///< the approach overshoots (latched; see plan)
   bool coasting_ = false;
   bool coast_used_ = false;

@@ -664,7 +664,7 @@ TEST(ReferenceGovernor, AFastTurnAwayGoesOnRoundTheLongWay) {
 // which at 4 rad/s held it would not. Mostly across its tilt axis near its circle's lowest point
 // (157 deg, 1 rad/s away and 2.5 across, as sweep case 883 at a quarter of the gyro range), the
 // slow turn is taken round as well; at twice the rate (over kRoundBottomMinRate) it is left to
-// the ordinary plan, which stops it and comes back.
+// the ordinary plan, which stops it and comes back, and stays left once slowed.
 TEST(ReferenceGovernor, ASlowTurnAwayNearUpsideDownGoesOnRound) {
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   const AttitudeTarget t = hoverTarget();
@@ -685,6 +685,21 @@ TEST(ReferenceGovernor, ASlowTurnAwayNearUpsideDownGoesOnRound) {
   const Vec3 across(1.0, 2.5, 0.0);
   EXPECT_GT(planned(157.0, across).theta_tilt, M_PI);
   EXPECT_NEAR(planned(157.0, 2.0 * across).theta_tilt, 157.0 * kDeg, 1e-6);
+  // A fast turn left to the ordinary plan stays left while that plan brakes it through the slow
+  // rates (sweep case 974): the same slow turn after the fast one is not taken round.
+  ReferenceGovernor g = makeGovernor();
+  GovernedReference out;
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+  const Mat3 R157 = so3::exp(Vec3(157.0 * kDeg, 0.0, 0.0));
+  ASSERT_TRUE(g.plan(R157, 2.0 * across, t, lo, hi, &out));
+  ASSERT_NEAR(out.theta_tilt, 157.0 * kDeg, 1e-6);
+  ASSERT_TRUE(g.plan(R157, across, t, lo, hi, &out));
+  EXPECT_NEAR(out.theta_tilt, 157.0 * kDeg, 1e-6);
+  // ... until the governor is reset.
+  g.reset();
+  ASSERT_TRUE(g.plan(so3::exp(Vec3(40.0 * kDeg, 0.0, 0.0)), Vec3::Zero(), t, lo, hi, &out));
+  ASSERT_TRUE(g.plan(R157, across, t, lo, hi, &out));
+  EXPECT_GT(out.theta_tilt, M_PI);
 }
 
 // Sinking near level in a yaw spin (|T_d| at the position loop's cap, b3 within 30 deg of up,
