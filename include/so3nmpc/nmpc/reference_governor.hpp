@@ -400,6 +400,8 @@ class ReferenceGovernor {
   static constexpr double kRoundBottomMinRate = 5.0;
   /// Whether GovernorSettings::long_way applies with tilt axis a, b3_d in body axes z_d and tilt
   /// theta_t; if it does, the body axis to go round about (the roll/pitch rate's) in *round_axis.
+  /// Not const: a fast turn it leaves to the ordinary plan at its circle's bottom latches
+  /// round_bottom_left_, so the same turn braked through the slow rates stays left.
   bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d, double theta_t,
                        const RotorVec& f_min, const RotorVec& f_max, Vec3* round_axis);
   /// The sticky axis (world) in the horizontal plane of R's body frame, unit, in *a; false (and
