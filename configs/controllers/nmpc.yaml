@@ -92,6 +92,8 @@
 #       min_spin_rad_s               rad/s         >= 0                   2
 #       max_cross_rate_rad_s         rad/s         >= 0                   3
 #       spin_target_max_tilt_deg     deg           [0, 90) (0 = off)      45
+#       spin_target_max_cone_deg     deg           [0, 90) (0 = off)      55
+#       cone_max_spin_rad_s          rad/s         >= 0 (.inf: any)       11
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -263,11 +265,22 @@ governor:
   # instead of 900 (161, 324, 557, 625, 905 gained, none lost, 31.8 m less altitude lost in
   # all); noisy 901 instead of 894, seed 2 912 instead of 906. Without the far way back 879: the
   # vehicle lands 19-30 m out and is not home in time (session 15, docs/formulation.md).
+  # Or, under the spin target, while the top of b3's nutation cone (the angle of the angular
+  # momentum from up plus the cone's half-angle atan(|J_xy w_xy| / |J_z w_z|)) is within
+  # spin_target_max_cone_deg of up, whatever the roll/pitch rate, spinning at most
+  # cone_max_spin_rad_s: the cross rate swings b3 round h, so b3's tilt now is a poor gate.
+  # 1003-case sweep: 907 instead of 905 (638, 913 gained, none lost, 19.2 m less lost in all);
+  # from a 30 m hover 913 loses 4.54 m (5.10 before), 638 4.88 (5.22), 674 5.22 (5.43). Without
+  # the spin bound (.inf) also 905: 161, 817, 88, 937, spinning at 14-17 rad/s, are thrown
+  # 31-35 m and not home in the 10 s (their h turns up slowly); at 50 deg 638 is lost, 60 deg
+  # is no better than 55 (session 18).
   sink:
     max_tilt_deg: 30.0
     min_spin_rad_s: 2.0
     max_cross_rate_rad_s: 3.0
     spin_target_max_tilt_deg: 45.0
+    spin_target_max_cone_deg: 55.0
+    cone_max_spin_rad_s: 11.0
 
 # The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
 # start inside the gates below (once per governor engagement), 32 simple feedback laws on the

@@ -218,7 +218,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
   ifPresent(n, path, "sink", [&](const YAML::Node& h, const std::string& hp) {
     rd.checkMap(h, hp,
                 {"max_tilt_deg", "min_spin_rad_s", "max_cross_rate_rad_s",
-                 "spin_target_max_tilt_deg"});
+                 "spin_target_max_tilt_deg", "spin_target_max_cone_deg", "cone_max_spin_rad_s"});
     nmpc::SinkCollective& t = s->sink;
     ifPresent(h, hp, "max_tilt_deg",
               [&](auto& v, auto& f) { t.max_tilt_rad = rd.number(v, f) * kDeg; });
@@ -228,6 +228,10 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
               [&](auto& v, auto& f) { t.max_cross_rate_rad_s = rd.number(v, f); });
     ifPresent(h, hp, "spin_target_max_tilt_deg",
               [&](auto& v, auto& f) { t.spin_target_max_tilt_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "spin_target_max_cone_deg",
+              [&](auto& v, auto& f) { t.spin_target_max_cone_rad = rd.number(v, f) * kDeg; });
+    ifPresent(h, hp, "cone_max_spin_rad_s",
+              [&](auto& v, auto& f) { t.cone_max_spin_rad_s = rd.number(v, f); });
   });
 }
 
@@ -289,6 +293,7 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"spin.step_rad", "spin.step_deg"},
                             {"sink.max_tilt_rad", "sink.max_tilt_deg"},
                             {"sink.spin_target_max_tilt_rad", "sink.spin_target_max_tilt_deg"},
+                            {"sink.spin_target_max_cone_rad", "sink.spin_target_max_cone_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"recovery_law.exit_tilt_rad", "recovery_law.exit_tilt_deg"},

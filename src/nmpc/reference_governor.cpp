@@ -85,6 +85,11 @@ std::string sinkError(const SinkCollective& p) {
   } else if (!(std::isfinite(p.spin_target_max_tilt_rad) && p.spin_target_max_tilt_rad >= 0.0 &&
                p.spin_target_max_tilt_rad < 0.5 * M_PI)) {
     e << "sink.spin_target_max_tilt_rad must be in [0, pi/2), got " << p.spin_target_max_tilt_rad;
+  } else if (!(std::isfinite(p.spin_target_max_cone_rad) && p.spin_target_max_cone_rad >= 0.0 &&
+               p.spin_target_max_cone_rad < 0.5 * M_PI)) {
+    e << "sink.spin_target_max_cone_rad must be in [0, pi/2), got " << p.spin_target_max_cone_rad;
+  } else if (!(p.cone_max_spin_rad_s >= 0.0) || std::isnan(p.cone_max_spin_rad_s)) {
+    e << "sink.cone_max_spin_rad_s must be >= 0 (.inf: no bound), got " << p.cone_max_spin_rad_s;
   }
   return e.str();
 }
@@ -394,8 +399,15 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
                           allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
   const bool full_collective =
       sink_gates && sk.max_tilt_rad > 0.0 && R(2, 2) > std::cos(sk.max_tilt_rad);
-  const bool full_under_spin = sink_gates && sk.spin_target_max_tilt_rad > 0.0 &&
-                               R(2, 2) > std::cos(sk.spin_target_max_tilt_rad);
+  bool full_under_spin = sink_gates && sk.spin_target_max_tilt_rad > 0.0 &&
+                         R(2, 2) > std::cos(sk.spin_target_max_tilt_rad);
+  // Or with the top of b3's nutation cone under the cone bound (see SinkCollective): the spin
+  // carries b3 round the angular momentum, so the tilt now says little about the next 0.1 s.
+  if (!full_under_spin && sk.spin_target_max_cone_rad > 0.0 && wants_all &&
+      !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
+      !(std::abs(omega_B.z()) > sk.cone_max_spin_rad_s) &&
+      allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
+    full_under_spin = nutationConeTop(R, omega_B) < sk.spin_target_max_cone_rad;
   // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
   // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
   // input weight would leave it under-damped.
@@ -549,6 +561,18 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   out->spin_target = spinTarget(R, omega_B, theta_t, a, f_min, f_max, out);
   out->full_collective = out->spin_target ? full_under_spin : full_collective;
   return true;
+}
+
+double ReferenceGovernor::nutationConeTop(const Mat3& R, const Vec3& omega_B) const {
+  const Vec3 h_B = vehicle_->inertia() * omega_B;
+  const double h = h_B.norm();
+  if (!(h > 1e-12)) return std::acos(std::clamp(R(2, 2), -1.0, 1.0));
+  // Free of torque, b3 circles the angular momentum at the angle between them; the spin's sign
+  // picks the end of h that b3 is near.
+  const double sign = h_B.z() >= 0.0 ? 1.0 : -1.0;
+  const double h_up = sign * (R * h_B).z() / h;
+  const double half_angle = std::atan2(h_B.head<2>().norm(), std::abs(h_B.z()));
+  return std::acos(std::clamp(h_up, -1.0, 1.0)) + half_angle;
 }
 
 bool ReferenceGovernor::stickyAxisInBody(const Mat3& R, Vec3* a) const {

@@ -737,13 +737,35 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
     return out.full_collective;
   };
   const Vec3 fast_spin(1.5, -2.0, -8.0);
-  EXPECT_TRUE(under_spin(30.0, fast_spin));
-  EXPECT_TRUE(under_spin(44.0, fast_spin));
-  EXPECT_FALSE(under_spin(50.0, fast_spin));                 // beyond 45 deg
-  EXPECT_FALSE(under_spin(30.0, Vec3(2.5, -2.5, -8.0)));    // 3.5 rad/s across
-  GovernorSettings no_spin_full;
+  GovernorSettings no_cone;  // the tilt gate alone
+  no_cone.sink.spin_target_max_cone_rad = 0.0;
+  EXPECT_TRUE(under_spin(30.0, fast_spin, no_cone));
+  EXPECT_TRUE(under_spin(44.0, fast_spin, no_cone));
+  EXPECT_FALSE(under_spin(50.0, fast_spin, no_cone));               // beyond 45 deg
+  EXPECT_FALSE(under_spin(30.0, Vec3(2.5, -2.5, -8.0), no_cone));  // 3.5 rad/s across
+  GovernorSettings no_spin_full = no_cone;
   no_spin_full.sink.spin_target_max_tilt_rad = 0.0;
   EXPECT_FALSE(under_spin(30.0, fast_spin, no_spin_full));
+  // Or with the top of b3's nutation cone (the angle of h from up plus the cone's half-angle)
+  // within 55 deg, whatever the cross rate, spinning at most 11 rad/s: at 50 deg of tilt this
+  // spin's cone reaches 51 deg (h is 43 deg from up, the cone 8 deg wide) ...
+  EXPECT_TRUE(under_spin(50.0, fast_spin));
+  EXPECT_TRUE(under_spin(30.0, Vec3(2.5, -2.5, -8.0)));  // 33 deg
+  EXPECT_FALSE(under_spin(58.0, fast_spin));              // 59 deg
+  // ... tilted 30 deg but swinging at 10 rad/s across, 62 deg ...
+  EXPECT_FALSE(under_spin(30.0, Vec3(10.0, 0.0, -8.0)));
+  // ... and not spinning faster than cone_max_spin_rad_s, nor with the cone gate off.
+  EXPECT_FALSE(under_spin(30.0, Vec3(2.5, -2.5, -12.0)));
+  GovernorSettings any_spin;
+  any_spin.sink.cone_max_spin_rad_s = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(under_spin(30.0, Vec3(2.5, -2.5, -12.0), any_spin));
+  EXPECT_FALSE(under_spin(50.0, fast_spin, no_cone));
+  GovernorSettings bad_cone;
+  bad_cone.sink.spin_target_max_cone_rad = -0.1;
+  EXPECT_NE(validate(bad_cone).find("sink.spin_target_max_cone_rad"), std::string::npos);
+  bad_cone = GovernorSettings{};
+  bad_cone.sink.cone_max_spin_rad_s = std::nan("");
+  EXPECT_NE(validate(bad_cone).find("sink.cone_max_spin_rad_s"), std::string::npos);
   GovernorSettings bad_spin;
   bad_spin.sink.spin_target_max_tilt_rad = M_PI / 2;
   EXPECT_NE(validate(bad_spin).find("sink.spin_target_max_tilt_rad"), std::string::npos);
