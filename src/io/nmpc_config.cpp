@@ -231,7 +231,7 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
     ifPresent(h, hp, "spin_target_max_cone_deg",
               [&](auto& v, auto& f) { t.spin_target_max_cone_rad = rd.number(v, f) * kDeg; });
     ifPresent(h, hp, "cone_max_spin_rad_s",
-              [&](auto& v, auto& f) { t.cone_max_spin_rad_s = rd.number(v, f); });
+              [&](auto& v, auto& f) { t.cone_max_spin_rad_s = rd.numberOrInfinity(v, f); });
   });
 }
 

@@ -22,14 +22,6 @@ void readAxis(const Reader& rd, const YAML::Node& n, const std::string& path, Ax
   ifPresent(n, path, "r", [&](auto& v, auto& f) { w->r = rd.number(v, f); });
 }
 
-/// A number, or .inf where the setting means "no limit".
-double numberOrInfinity(const Reader& rd, const YAML::Node& n, const std::string& field) {
-  if (n.IsScalar() && n.Tag() != "!" && (n.Scalar() == ".inf" || n.Scalar() == ".Inf")) {
-    return std::numeric_limits<double>::infinity();
-  }
-  return rd.number(n, field);
-}
-
 }  // namespace
 
 PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
@@ -56,10 +48,10 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   ifPresent(root, "", "max_integral_accel_m_s2",
             [&](auto& v, auto& f) { s.max_integral_accel_m_s2 = rd.number(v, f); });
   ifPresent(root, "", "integral_band_m",
-            [&](auto& v, auto& f) { s.integral_band_m = numberOrInfinity(rd, v, f); });
+            [&](auto& v, auto& f) { s.integral_band_m = rd.numberOrInfinity(v, f); });
   ifPresent(root, "", "max_dt_s", [&](auto& v, auto& f) { s.max_dt_s = rd.number(v, f); });
   ifPresent(root, "", "max_position_error_m",
-            [&](auto& v, auto& f) { s.max_position_error_m = numberOrInfinity(rd, v, f); });
+            [&](auto& v, auto& f) { s.max_position_error_m = rd.numberOrInfinity(v, f); });
   ifPresent(root, "", "max_braking_tilt_deg",
             [&](auto& v, auto& f) { s.max_braking_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "return_speed_m_s",
@@ -73,9 +65,9 @@ PositionLqrSettings parsePositionLqrConfig(const std::string& yaml_text,
   ifPresent(root, "", "rotor_drag_feedforward",
             [&](auto& v, auto& f) { s.rotor_drag_feedforward = rd.boolean(v, f); });
   ifPresent(root, "", "far_return_start_m",
-            [&](auto& v, auto& f) { s.far_return.start_m = numberOrInfinity(rd, v, f); });
+            [&](auto& v, auto& f) { s.far_return.start_m = rd.numberOrInfinity(v, f); });
   ifPresent(root, "", "far_return_full_m",
-            [&](auto& v, auto& f) { s.far_return.full_m = numberOrInfinity(rd, v, f); });
+            [&](auto& v, auto& f) { s.far_return.full_m = rd.numberOrInfinity(v, f); });
   ifPresent(root, "", "far_return_tilt_deg",
             [&](auto& v, auto& f) { s.far_return_tilt_rad = rd.number(v, f) * kDeg; });
   ifPresent(root, "", "far_return_speed_m_s",

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <utility>
 #include <set>
 #include <sstream>
@@ -131,6 +132,14 @@ class Reader {
     }
     if (!std::isfinite(v)) fail(n, field, "must be a finite number, got " + show(n));
     return v;
+  }
+
+  /// A number, or .inf where the setting means "no limit".
+  double numberOrInfinity(const YAML::Node& n, const std::string& field) const {
+    if (n.IsScalar() && n.Tag() != "!" && (n.Scalar() == ".inf" || n.Scalar() == ".Inf")) {
+      return std::numeric_limits<double>::infinity();
+    }
+    return number(n, field);
   }
 
   int integer(const YAML::Node& n, const std::string& field) const {

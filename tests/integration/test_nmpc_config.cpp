@@ -289,6 +289,9 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   e = errorOf("governor:\n  sink:\n    spin_target_max_cone_deg: 95\n");
   EXPECT_NE(e.find("test.yaml:3: governor.sink.spin_target_max_cone_deg: must be in [0, pi/2)"),
             std::string::npos) << e;
+  EXPECT_TRUE(std::isinf(parseNmpcConfig("governor:\n  sink: {cone_max_spin_rad_s: .inf}\n",
+                                         "inline")
+                             .governor.sink.cone_max_spin_rad_s));
   e = errorOf("governor:\n  sink: {cone_max_spin_rad_s: -2}\n");
   EXPECT_NE(e.find("governor.sink.cone_max_spin_rad_s: must be >= 0"), std::string::npos) << e;
   e = errorOf("governor:\n  sink: {max_tilt: 10}\n");
