@@ -92,7 +92,7 @@
 #       min_spin_rad_s               rad/s         >= 0                   2
 #       max_cross_rate_rad_s         rad/s         >= 0                   3
 #       spin_target_max_tilt_deg     deg           [0, 90) (0 = off)      45
-#       spin_target_max_cone_deg     deg           [0, 90) (0 = off)      55
+#       spin_target_max_cone_deg     deg           [0, 90) (0 = off)      55  (OR-ed with the tilt gate)
 #       cone_max_spin_rad_s          rad/s         >= 0 (.inf: any)       11
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20

@@ -88,7 +88,7 @@ std::string sinkError(const SinkCollective& p) {
   } else if (!(std::isfinite(p.spin_target_max_cone_rad) && p.spin_target_max_cone_rad >= 0.0 &&
                p.spin_target_max_cone_rad < 0.5 * M_PI)) {
     e << "sink.spin_target_max_cone_rad must be in [0, pi/2), got " << p.spin_target_max_cone_rad;
-  } else if (!(p.cone_max_spin_rad_s >= 0.0) || std::isnan(p.cone_max_spin_rad_s)) {
+  } else if (!(p.cone_max_spin_rad_s >= 0.0)) {
     e << "sink.cone_max_spin_rad_s must be >= 0 (.inf: no bound), got " << p.cone_max_spin_rad_s;
   }
   return e.str();
@@ -564,6 +564,7 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
 }
 
 double ReferenceGovernor::nutationConeTop(const Mat3& R, const Vec3& omega_B) const {
+  if (!omega_B.allFinite()) return std::numeric_limits<double>::infinity();
   const Vec3 h_B = vehicle_->inertia() * omega_B;
   const double h = h_B.norm();
   if (!(h > 1e-12)) return std::acos(std::clamp(R(2, 2), -1.0, 1.0));

@@ -244,9 +244,9 @@ TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
 // 1003-case sweep: 156 and 133 deg, 8.6 and 8.2 rad/s about b3), the plan's levelling moments
 // took the collective down to 19-30 N of 36.8 N for 0.4 s and both crashed from 5 m (5.11 and
 // 5.19 m lost from a 30 m hover); with full collective while sinking near level in a spin
-// (GovernorSettings::sink) they are home (4.82 and 4.99 m from 30 m), and crash without it
-// (and without the cone gate under the spin target, which since session 18 brings 210 home as
-// well: it asks for the full collective while 210 is still under the spin target).
+// (GovernorSettings::sink) they are home (4.82 and 4.99 m from 30 m), and crash without it.
+// "Without it" has the cone gate under the spin target off as well: since session 18 that gate
+// alone brings 210 home, by asking for full collective before 210 leaves the spin target.
 TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
   auto c = makeController("nmpc", firefly());
   ControllerConfig no_sink;

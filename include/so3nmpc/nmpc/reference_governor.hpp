@@ -143,10 +143,13 @@ struct SinkCollective {
   double max_cross_rate_rad_s = 3.0;
   double spin_target_max_tilt_rad = 45.0 * M_PI / 180.0;
   /// Under the spin target, also while the top of b3's nutation cone is within this of up,
-  /// whatever the roll/pitch rate (0: off): the angle of the angular momentum from up plus the
-  /// cone's half-angle atan(|J_xy w_xy| / |J_z w_z|), the largest tilt b3 reaches while the spin
-  /// carries it round h. A fast cross rate then swings b3, not h, and the thrust over the next
-  /// turn points no lower than this. Only up to cone_max_spin_rad_s of spin: a faster one holds
+  /// whatever the roll/pitch rate (0: off; spin_target_max_tilt_rad 0 then leaves this gate on):
+  /// the angle of the angular momentum from up plus the cone's half-angle
+  /// atan(|J_xy w_xy| / |J_z w_z|), the largest tilt b3 reaches going round h free of torque on
+  /// an axisymmetric body. A fast cross rate then swings b3, not h. On the Firefly (J_x, J_y 24 %
+  /// apart) the half-angle itself varies round the cone, so b3 may swing a little further: in
+  /// torque-free simulation 0.5-1 deg for most rates, 7 deg at 10 rad/s across and 8 about b3;
+  /// 55 deg is a measured gate, not a bound. Only up to cone_max_spin_rad_s of spin: a faster one holds
   /// so much angular momentum that the moments turn h up slowly, and full thrust for that long
   /// at 45-55 deg throws the vehicle 30-35 m sideways, too far to be home in the sweep's 10 s.
   /// Measured: configs/controllers/nmpc.yaml.
@@ -414,7 +417,8 @@ class ReferenceGovernor {
   /// round_bottom_left_, so the same turn braked through the slow rates stays left.
   bool longWayIsBetter(const Vec3& omega_B, const Vec3& a, const Vec3& z_d, double theta_t,
                        const RotorVec& f_min, const RotorVec& f_max, Vec3* round_axis);
-  /// The largest tilt [rad] b3 reaches circling the angular momentum (SinkCollective).
+  /// The largest tilt [rad] b3 reaches circling the angular momentum (SinkCollective); +inf for a
+  /// rate that is not finite, so that the gate fails closed.
   double nutationConeTop(const Mat3& R, const Vec3& omega_B) const;
   /// The sticky axis (world) in the horizontal plane of R's body frame, unit, in *a; false (and
   /// *a untouched) where it is too close to b3 to give a tilt direction.

@@ -705,7 +705,8 @@ TEST(ReferenceGovernor, ASlowTurnAwayNearUpsideDownGoesOnRound) {
 // Sinking near level in a yaw spin (|T_d| at the position loop's cap, b3 within 30 deg of up,
 // |omega_z| >= 2 rad/s, roll/pitch rate <= 3 rad/s): the plan asks for full collective on every
 // node (SinkCollective); not without the spin, with a faster roll/pitch rate, tilted further,
-// when the position loop asks for less, or with it off; under the spin target up to 45 deg.
+// when the position loop asks for less, or with it off; under the spin target up to 45 deg, or
+// with the top of b3's nutation cone within 55 deg of up whatever the roll/pitch rate.
 TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   AttitudeTarget t = hoverTarget();
@@ -759,7 +760,8 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   GovernorSettings any_spin;
   any_spin.sink.cone_max_spin_rad_s = std::numeric_limits<double>::infinity();
   EXPECT_TRUE(under_spin(30.0, Vec3(2.5, -2.5, -12.0), any_spin));
-  EXPECT_FALSE(under_spin(50.0, fast_spin, no_cone));
+  // A rate that is not a number keeps it shut (the plain tilt gate fails closed too).
+  EXPECT_FALSE(under_spin(30.0, Vec3(std::nan(""), -2.0, -8.0)));
   GovernorSettings bad_cone;
   bad_cone.sink.spin_target_max_cone_rad = -0.1;
   EXPECT_NE(validate(bad_cone).find("sink.spin_target_max_cone_rad"), std::string::npos);
