@@ -94,6 +94,7 @@
 #       spin_target_max_tilt_deg     deg           [0, 90) (0 = off)      45
 #       spin_target_max_cone_deg     deg           [0, 90) (0 = off)      55  (OR-ed with the tilt gate)
 #       cone_max_spin_rad_s          rad/s         >= 0 (.inf: any)       11
+#       max_cone_deg                 deg           [0, 90) (0 = off)      55  (OR-ed with max_tilt_deg)
 #   control_period_s                 s             >= 0 (0 = measured)    0
 #   replan_angle_deg                 deg           >= 0 (0 = never)       20
 # ----------------------------------------------------------------------------------------
@@ -273,7 +274,10 @@ governor:
   # from a 30 m hover 913 loses 4.54 m (5.10 before), 638 4.88 (5.22), 674 5.22 (5.43). Without
   # the spin bound (.inf) also 905: 161, 817, 88, 937, spinning at 14-17 rad/s, are thrown
   # 31-35 m and not home in the 10 s (their h turns up slowly); at 50 deg 638 is lost, 60 deg
-  # is no better than 55 (session 18).
+  # is no better than 55 (session 18). max_cone_deg: the same cone gate without the spin target
+  # (past its 20 deg exit, OR-ed with max_tilt_deg and the cross-rate gate): 907 -> 908 (136
+  # gained, none lost, 120 of 129 changed cases lose less); noisy 903, the same; seed 2 913 ->
+  # 915 (443, 902 gained, none lost); at 40 deg 907.
   sink:
     max_tilt_deg: 30.0
     min_spin_rad_s: 2.0
@@ -281,6 +285,7 @@ governor:
     spin_target_max_tilt_deg: 45.0
     spin_target_max_cone_deg: 55.0
     cone_max_spin_rad_s: 11.0
+    max_cone_deg: 55.0
 
 # The recovery law (include/so3nmpc/nmpc/recovery_law.hpp): when the spin target applies to a
 # start inside the gates below (once per governor engagement), 32 simple feedback laws on the

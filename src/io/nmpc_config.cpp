@@ -218,7 +218,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
   ifPresent(n, path, "sink", [&](const YAML::Node& h, const std::string& hp) {
     rd.checkMap(h, hp,
                 {"max_tilt_deg", "min_spin_rad_s", "max_cross_rate_rad_s",
-                 "spin_target_max_tilt_deg", "spin_target_max_cone_deg", "cone_max_spin_rad_s"});
+                 "spin_target_max_tilt_deg", "spin_target_max_cone_deg", "cone_max_spin_rad_s",
+                 "max_cone_deg"});
     nmpc::SinkCollective& t = s->sink;
     ifPresent(h, hp, "max_tilt_deg",
               [&](auto& v, auto& f) { t.max_tilt_rad = rd.number(v, f) * kDeg; });
@@ -232,6 +233,8 @@ void readGovernor(const Reader& rd, const YAML::Node& n, nmpc::GovernorSettings*
               [&](auto& v, auto& f) { t.spin_target_max_cone_rad = rd.number(v, f) * kDeg; });
     ifPresent(h, hp, "cone_max_spin_rad_s",
               [&](auto& v, auto& f) { t.cone_max_spin_rad_s = rd.numberOrInfinity(v, f); });
+    ifPresent(h, hp, "max_cone_deg",
+              [&](auto& v, auto& f) { t.max_cone_rad = rd.number(v, f) * kDeg; });
   });
 }
 
@@ -294,6 +297,7 @@ nmpc::NmpcControllerSettings parseNmpcConfig(const std::string& yaml_text,
                             {"sink.max_tilt_rad", "sink.max_tilt_deg"},
                             {"sink.spin_target_max_tilt_rad", "sink.spin_target_max_tilt_deg"},
                             {"sink.spin_target_max_cone_rad", "sink.spin_target_max_cone_deg"},
+                            {"sink.max_cone_rad", "sink.max_cone_deg"},
                             {"coast_start_angle_rad", "coast_start_angle_deg"},
                             {"coast_end_angle_rad", "coast_end_angle_deg"},
                             {"recovery_law.exit_tilt_rad", "recovery_law.exit_tilt_deg"},

@@ -85,6 +85,9 @@ std::string sinkError(const SinkCollective& p) {
   } else if (!(std::isfinite(p.spin_target_max_tilt_rad) && p.spin_target_max_tilt_rad >= 0.0 &&
                p.spin_target_max_tilt_rad < 0.5 * M_PI)) {
     e << "sink.spin_target_max_tilt_rad must be in [0, pi/2), got " << p.spin_target_max_tilt_rad;
+  } else if (!(std::isfinite(p.max_cone_rad) && p.max_cone_rad >= 0.0 &&
+               p.max_cone_rad < 0.5 * M_PI)) {
+    e << "sink.max_cone_rad must be in [0, pi/2), got " << p.max_cone_rad;
   } else if (!(std::isfinite(p.spin_target_max_cone_rad) && p.spin_target_max_cone_rad >= 0.0 &&
                p.spin_target_max_cone_rad < 0.5 * M_PI)) {
     e << "sink.spin_target_max_cone_rad must be in [0, pi/2), got " << p.spin_target_max_cone_rad;
@@ -397,17 +400,21 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   const bool sink_gates = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
                           omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s &&
                           allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
-  const bool full_collective =
-      sink_gates && sk.max_tilt_rad > 0.0 && R(2, 2) > std::cos(sk.max_tilt_rad);
-  bool full_under_spin = sink_gates && sk.spin_target_max_tilt_rad > 0.0 &&
-                         R(2, 2) > std::cos(sk.spin_target_max_tilt_rad);
-  // Or with the top of b3's nutation cone under the cone bound (see SinkCollective): the spin
+  // Or with the top of b3's nutation cone under a cone bound (see SinkCollective): the spin
   // carries b3 round the angular momentum, so the tilt now says little about the next 0.1 s.
-  if (!full_under_spin && sk.spin_target_max_cone_rad > 0.0 && wants_all &&
-      !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
-      !(std::abs(omega_B.z()) > sk.cone_max_spin_rad_s) &&
-      allRotorsWork(vehicle_->rotorCount(), f_min, f_max))
-    full_under_spin = nutationConeTop(R, omega_B) < sk.spin_target_max_cone_rad;
+  const bool cone_gates = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
+                          !(std::abs(omega_B.z()) > sk.cone_max_spin_rad_s) &&
+                          allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
+  const bool cone_on = sk.max_cone_rad > 0.0 || sk.spin_target_max_cone_rad > 0.0;
+  const double cone_top = cone_gates && cone_on ? nutationConeTop(R, omega_B)
+                                                : std::numeric_limits<double>::infinity();
+  const bool full_collective =
+      (sink_gates && sk.max_tilt_rad > 0.0 && R(2, 2) > std::cos(sk.max_tilt_rad)) ||
+      (sk.max_cone_rad > 0.0 && cone_top < sk.max_cone_rad);
+  const bool full_under_spin = (sink_gates && sk.spin_target_max_tilt_rad > 0.0 &&
+                                R(2, 2) > std::cos(sk.spin_target_max_tilt_rad)) ||
+                               (sk.spin_target_max_cone_rad > 0.0 &&
+                                cone_top < sk.spin_target_max_cone_rad);
   // The half-turn schedule ends with the half-turn: after the coast, or near b3_d if there was
   // none. What follows (braking an overshoot, noise) is ordinary governing; the schedule's heavy
   // input weight would leave it under-damped.

@@ -106,6 +106,7 @@ void expectSame(const NmpcControllerSettings& a, const NmpcControllerSettings& b
   EXPECT_TRUE(near(sa.spin_target_max_tilt_rad, sb.spin_target_max_tilt_rad));
   EXPECT_TRUE(near(sa.spin_target_max_cone_rad, sb.spin_target_max_cone_rad));
   EXPECT_TRUE(near(sa.cone_max_spin_rad_s, sb.cone_max_spin_rad_s));
+  EXPECT_TRUE(near(sa.max_cone_rad, sb.max_cone_rad));
   const nmpc::RecoveryLawSettings &rl = a.recovery_law, &rm = b.recovery_law;
   EXPECT_EQ(rl.enabled, rm.enabled);
   EXPECT_TRUE(near(rl.max_predicted_loss_m, rm.max_predicted_loss_m));
@@ -160,7 +161,7 @@ governor: {enabled: false, engage_angle_deg: 40, release_angle_deg: 5, release_r
            spin: {enabled: false, min_rate_rad_s: 5, exit_angle_deg: 25, step_deg: 45},
            sink: {max_tilt_deg: 20, min_spin_rad_s: 1.5, max_cross_rate_rad_s: 4,
                   spin_target_max_tilt_deg: 40, spin_target_max_cone_deg: 50,
-                  cone_max_spin_rad_s: 9}}
+                  cone_max_spin_rad_s: 9, max_cone_deg: 48}}
 recovery_law: {enabled: false, max_predicted_loss_m: 3, max_spin_rad_s: 8, min_tilt_deg: 100,
                exit_tilt_deg: 30,
                rollout_s: 1.5,
@@ -218,6 +219,7 @@ replan_angle_deg: 45
   EXPECT_NEAR(sk.spin_target_max_tilt_rad, 40.0 * M_PI / 180.0, 1e-12);
   EXPECT_NEAR(sk.spin_target_max_cone_rad, 50.0 * M_PI / 180.0, 1e-12);
   EXPECT_EQ(sk.cone_max_spin_rad_s, 9.0);
+  EXPECT_NEAR(sk.max_cone_rad, 48.0 * M_PI / 180.0, 1e-12);
   EXPECT_FALSE(s.recovery_law.enabled);
   EXPECT_EQ(s.recovery_law.max_predicted_loss_m, 3.0);
   EXPECT_EQ(s.recovery_law.max_spin_rad_s, 8.0);
@@ -292,6 +294,8 @@ TEST(NmpcConfig, BadInputNamesFieldValueAndLine) {
   EXPECT_TRUE(std::isinf(parseNmpcConfig("governor:\n  sink: {cone_max_spin_rad_s: .inf}\n",
                                          "inline")
                              .governor.sink.cone_max_spin_rad_s));
+  e = errorOf("governor:\n  sink: {max_cone_deg: -1}\n");
+  EXPECT_NE(e.find("governor.sink.max_cone_deg: must be in [0, pi/2)"), std::string::npos) << e;
   e = errorOf("governor:\n  sink: {cone_max_spin_rad_s: -2}\n");
   EXPECT_NE(e.find("governor.sink.cone_max_spin_rad_s: must be >= 0"), std::string::npos) << e;
   e = errorOf("governor:\n  sink: {max_tilt: 10}\n");

@@ -245,14 +245,16 @@ TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
 // took the collective down to 19-30 N of 36.8 N for 0.4 s and both crashed from 5 m (5.11 and
 // 5.19 m lost from a 30 m hover); with full collective while sinking near level in a spin
 // (GovernorSettings::sink) they are home (4.82 and 4.99 m from 30 m), and crash without it.
-// "Without it" has the cone gate under the spin target off as well: since session 18 that gate
-// alone brings 210 home, by asking for full collective before 210 leaves the spin target.
+// "Without it" has the cone gates off as well: since session 18 either of them alone brings
+// these cases home (the one under the spin target asks for full collective before 210 leaves
+// it).
 TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
   auto c = makeController("nmpc", firefly());
   ControllerConfig no_sink;
   no_sink.nmpc = nmpc::NmpcControllerSettings{};
   no_sink.nmpc->governor.sink.max_tilt_rad = 0.0;
   no_sink.nmpc->governor.sink.spin_target_max_cone_rad = 0.0;
+  no_sink.nmpc->governor.sink.max_cone_rad = 0.0;
   auto without = makeController("nmpc", firefly(), no_sink);
   for (const int i : {210, 440}) {
     const OneCase k = flySweepCase(*c, i, 1000);
@@ -267,13 +269,14 @@ TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
 // (cases 913 and 638 of the 1003-case sweep: 121 and 161 deg, 8.8 and 6.2 rad/s about b3), the
 // tilt gate of the full collective under the spin target (45 deg, 3 rad/s across) opened and
 // closed as b3 swung, and both crashed from 5 m (5.10 and 5.22 m lost from a 30 m hover); gated
-// on the top of b3's nutation cone (GovernorSettings::sink.spin_target_max_cone_rad) they keep
-// full thrust and are home, and crash without it.
+// on the top of b3's nutation cone (GovernorSettings::sink.spin_target_max_cone_rad, and
+// max_cone_rad past the spin target) they keep full thrust and are home, and crash without.
 TEST(PaperTargetsNmpc, ASwingingSpinFallingKeepsFullCollective) {
   auto c = makeController("nmpc", firefly());
   ControllerConfig no_cone;
   no_cone.nmpc = nmpc::NmpcControllerSettings{};
   no_cone.nmpc->governor.sink.spin_target_max_cone_rad = 0.0;
+  no_cone.nmpc->governor.sink.max_cone_rad = 0.0;
   auto without = makeController("nmpc", firefly(), no_cone);
   for (const int i : {913, 638}) {
     const OneCase k = flySweepCase(*c, i, 1000);
@@ -308,7 +311,7 @@ TEST(PaperTargetsNmpc, ASlowTurnAwayNearUpsideDownGoesOnRound) {
 
 // Disabled: with initial rates up to the gyro range the full-cascade sweep recovers 95 of 103
 // cases (seed 1, `so3nmpc sweep --count 100`; 1.00 with rates up to 0.5 of it, 0.990 on the
-// default 1003 cases, which all come home at 0.25; 0.904 of those at the gyro range); the 8 others
+// default 1003 cases, which all come home at 0.25; 0.905 of those at the gyro range); the 8 others
 // crash, 6 of them where tools/recovery_floor.py finds no schedule losing less than 5.7 m
 // (evidence, not proof: case 49's 5.3 m is beaten by the NMPC's 4.4 m; docs/experiments.md), so
 // 1.0 is out of reach (issue 4); on cases 29 and 82 it finds 4.7-4.8 m, which the NMPC misses.

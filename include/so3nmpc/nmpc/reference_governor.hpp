@@ -155,6 +155,9 @@ struct SinkCollective {
   /// Measured: configs/controllers/nmpc.yaml.
   double spin_target_max_cone_rad = 55.0 * M_PI / 180.0;
   double cone_max_spin_rad_s = 11.0;
+  /// The same cone gate without the spin target (0: off), OR-ed with max_tilt_rad and its
+  /// cross-rate gate: a vehicle past the spin target's exit (20 deg) still swings round h.
+  double max_cone_rad = 55.0 * M_PI / 180.0;
 };
 
 struct GovernorSettings {

@@ -706,7 +706,8 @@ TEST(ReferenceGovernor, ASlowTurnAwayNearUpsideDownGoesOnRound) {
 // |omega_z| >= 2 rad/s, roll/pitch rate <= 3 rad/s): the plan asks for full collective on every
 // node (SinkCollective); not without the spin, with a faster roll/pitch rate, tilted further,
 // when the position loop asks for less, or with it off; under the spin target up to 45 deg, or
-// with the top of b3's nutation cone within 55 deg of up whatever the roll/pitch rate.
+// with the top of b3's nutation cone within 55 deg of up whatever the roll/pitch rate (with or
+// without the spin target).
 TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   const RotorVec lo = firefly().fMin(), hi = firefly().fMax();
   AttitudeTarget t = hoverTarget();
@@ -771,17 +772,30 @@ TEST(ReferenceGovernor, ASinkingSpinNearLevelAsksForFullCollective) {
   GovernorSettings bad_spin;
   bad_spin.sink.spin_target_max_tilt_rad = M_PI / 2;
   EXPECT_NE(validate(bad_spin).find("sink.spin_target_max_tilt_rad"), std::string::npos);
-  GovernorSettings narrow;  // (beyond 20 deg the spin target applies to this spin anyway)
+  GovernorSettings tilt_only;  // the tilt and cross-rate gates alone
+  tilt_only.sink.max_cone_rad = 0.0;
+  GovernorSettings narrow = tilt_only;  // (beyond 20 deg the spin target applies anyway)
   narrow.sink.max_tilt_rad = 10.0 * kDeg;
   EXPECT_FALSE(full(15.0, spin, t, narrow));            // beyond max_tilt
   EXPECT_FALSE(full(15.0, Vec3(1.5, -2.0, -1.0), t));  // spinning slower than 2 rad/s
-  EXPECT_FALSE(full(15.0, Vec3(2.5, -2.5, -5.0), t));  // 3.5 rad/s across
+  EXPECT_FALSE(full(15.0, Vec3(2.5, -2.5, -5.0), t, tilt_only));  // 3.5 rad/s across
+  // With the cone gate (max_cone_rad) whatever the cross rate: that swing's cone reaches 26
+  // deg, 6 rad/s across 51 deg; 10 rad/s across 74 deg does not.
+  EXPECT_TRUE(full(15.0, Vec3(2.5, -2.5, -5.0), t));
+  EXPECT_TRUE(full(15.0, Vec3(6.0, 0.0, -5.0), t));
+  EXPECT_FALSE(full(15.0, Vec3(10.0, 0.0, -5.0), t));
   AttitudeTarget hover = t;
   hover.thrust_N = 0.8 * hi.sum();
   EXPECT_FALSE(full(15.0, spin, hover));  // not asking for (nearly) all of it
-  GovernorSettings off;
+  GovernorSettings off = tilt_only;
   off.sink.max_tilt_rad = 0.0;
   EXPECT_FALSE(full(15.0, spin, t, off));
+  GovernorSettings cone_only;
+  cone_only.sink.max_tilt_rad = 0.0;
+  EXPECT_TRUE(full(15.0, spin, t, cone_only));  // 20 deg
+  GovernorSettings bad_sink_cone;
+  bad_sink_cone.sink.max_cone_rad = M_PI / 2;
+  EXPECT_NE(validate(bad_sink_cone).find("sink.max_cone_rad"), std::string::npos);
   // A failed rotor: U_ss = f_max would drive the one opposite it.
   RotorVec failed = hi;
   failed(0) = 0.0;
