@@ -277,7 +277,7 @@ governor:
   # is no better than 55 (session 18). max_cone_deg: the same cone gate without the spin target
   # (past its 20 deg exit, OR-ed with max_tilt_deg and the cross-rate gate): 907 -> 908 (136
   # gained, none lost, 120 of 129 changed cases lose less); noisy 903, the same; seed 2 913 ->
-  # 915 (443, 902 gained, none lost); at 40 deg 907.
+  # 915 (443, 902 gained, none lost); at 40 deg 907, at 62 or 68 deg the same 908.
   sink:
     max_tilt_deg: 30.0
     min_spin_rad_s: 2.0
