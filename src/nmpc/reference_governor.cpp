@@ -76,20 +76,18 @@ std::string spinError(const SpinTarget& p) {
 /// The same for the sink collective (prefixed sink.).
 std::string sinkError(const SinkCollective& p) {
   std::ostringstream e;
-  if (!(std::isfinite(p.max_tilt_rad) && p.max_tilt_rad >= 0.0 && p.max_tilt_rad < 0.5 * M_PI)) {
+  const auto underHalfPi = [](double x) { return std::isfinite(x) && x >= 0.0 && x < 0.5 * M_PI; };
+  if (!underHalfPi(p.max_tilt_rad)) {
     e << "sink.max_tilt_rad must be in [0, pi/2), got " << p.max_tilt_rad;
   } else if (!(std::isfinite(p.min_spin_rad_s) && p.min_spin_rad_s >= 0.0)) {
     e << "sink.min_spin_rad_s must be >= 0, got " << p.min_spin_rad_s;
   } else if (!(std::isfinite(p.max_cross_rate_rad_s) && p.max_cross_rate_rad_s >= 0.0)) {
     e << "sink.max_cross_rate_rad_s must be >= 0, got " << p.max_cross_rate_rad_s;
-  } else if (!(std::isfinite(p.spin_target_max_tilt_rad) && p.spin_target_max_tilt_rad >= 0.0 &&
-               p.spin_target_max_tilt_rad < 0.5 * M_PI)) {
+  } else if (!underHalfPi(p.spin_target_max_tilt_rad)) {
     e << "sink.spin_target_max_tilt_rad must be in [0, pi/2), got " << p.spin_target_max_tilt_rad;
-  } else if (!(std::isfinite(p.max_cone_rad) && p.max_cone_rad >= 0.0 &&
-               p.max_cone_rad < 0.5 * M_PI)) {
+  } else if (!underHalfPi(p.max_cone_rad)) {
     e << "sink.max_cone_rad must be in [0, pi/2), got " << p.max_cone_rad;
-  } else if (!(std::isfinite(p.spin_target_max_cone_rad) && p.spin_target_max_cone_rad >= 0.0 &&
-               p.spin_target_max_cone_rad < 0.5 * M_PI)) {
+  } else if (!underHalfPi(p.spin_target_max_cone_rad)) {
     e << "sink.spin_target_max_cone_rad must be in [0, pi/2), got " << p.spin_target_max_cone_rad;
   } else if (!(p.cone_max_spin_rad_s >= 0.0)) {
     e << "sink.cone_max_spin_rad_s must be >= 0 (.inf: no bound), got " << p.cone_max_spin_rad_s;
@@ -397,17 +395,14 @@ bool ReferenceGovernor::plan(const Mat3& R, const Vec3& omega_B, const AttitudeT
   // working only: with one failed, U_ss = f_max would drive the rotor opposite it, which the
   // failure mode keeps off.
   const SinkCollective& sk = settings_.sink;
-  const bool sink_gates = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
-                          omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s &&
-                          allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
+  const bool spin_sink = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
+                         allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
+  const bool sink_gates = spin_sink && omega_B.head<2>().norm() <= sk.max_cross_rate_rad_s;
   // Or with the top of b3's nutation cone under a cone bound (see SinkCollective): the spin
   // carries b3 round the angular momentum, so the tilt now says little about the next 0.1 s.
-  const bool cone_gates = wants_all && !(std::abs(omega_B.z()) < sk.min_spin_rad_s) &&
-                          !(std::abs(omega_B.z()) > sk.cone_max_spin_rad_s) &&
-                          allRotorsWork(vehicle_->rotorCount(), f_min, f_max);
-  const bool cone_on = sk.max_cone_rad > 0.0 || sk.spin_target_max_cone_rad > 0.0;
-  const double cone_top = cone_gates && cone_on ? nutationConeTop(R, omega_B)
-                                                : std::numeric_limits<double>::infinity();
+  const double cone_top = spin_sink && !(std::abs(omega_B.z()) > sk.cone_max_spin_rad_s)
+                              ? nutationConeTop(R, omega_B)
+                              : std::numeric_limits<double>::infinity();
   const bool full_collective =
       (sink_gates && sk.max_tilt_rad > 0.0 && R(2, 2) > std::cos(sk.max_tilt_rad)) ||
       (sk.max_cone_rad > 0.0 && cone_top < sk.max_cone_rad);

@@ -9,8 +9,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -240,6 +241,19 @@ TEST(PaperTargetsNmpc, ALawPredictedToLoseMoreThanTheHoverIsStillFlown) {
   }
 }
 
+// Cases of the 1003-case sweep that start beyond 120 deg spinning faster than 6 rad/s about b3:
+// home with `with`, and not with `without`.
+void expectSpinningFallsHomeOnlyWith(Controller& with, Controller& without,
+                                     std::initializer_list<int> cases) {
+  for (const int i : cases) {
+    const OneCase k = flySweepCase(with, i, 1000);
+    EXPECT_LT(k.initial.R_WB(2, 2), -0.5) << "case " << i << " no longer starts beyond 120 deg";
+    EXPECT_GT(std::abs(k.initial.omega_B.z()), 6.0) << "case " << i;
+    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
+    EXPECT_FALSE(flySweepCase(without, i, 1000).result.success) << "case " << i;
+  }
+}
+
 // Level again but still sinking at 5-6 m/s in a yaw spin (cases 210 and 440 of the default
 // 1003-case sweep: 156 and 133 deg, 8.6 and 8.2 rad/s about b3), the plan's levelling moments
 // took the collective down to 19-30 N of 36.8 N for 0.4 s and both crashed from 5 m (5.11 and
@@ -256,13 +270,7 @@ TEST(PaperTargetsNmpc, ASinkingSpinNearLevelKeepsFullCollective) {
   no_sink.nmpc->governor.sink.spin_target_max_cone_rad = 0.0;
   no_sink.nmpc->governor.sink.max_cone_rad = 0.0;
   auto without = makeController("nmpc", firefly(), no_sink);
-  for (const int i : {210, 440}) {
-    const OneCase k = flySweepCase(*c, i, 1000);
-    EXPECT_LT(k.initial.R_WB(2, 2), -0.5) << "case " << i << " no longer starts beyond 120 deg";
-    EXPECT_GT(std::abs(k.initial.omega_B.z()), 6.0) << "case " << i;
-    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
-    EXPECT_FALSE(flySweepCase(*without, i, 1000).result.success) << "case " << i;
-  }
+  expectSpinningFallsHomeOnlyWith(*c, *without, {210, 440});
 }
 
 // Falling in a 6-9 rad/s yaw spin with b3 swinging 20-50 deg about up at 2-6 rad/s across
@@ -278,13 +286,7 @@ TEST(PaperTargetsNmpc, ASwingingSpinFallingKeepsFullCollective) {
   no_cone.nmpc->governor.sink.spin_target_max_cone_rad = 0.0;
   no_cone.nmpc->governor.sink.max_cone_rad = 0.0;
   auto without = makeController("nmpc", firefly(), no_cone);
-  for (const int i : {913, 638}) {
-    const OneCase k = flySweepCase(*c, i, 1000);
-    EXPECT_LT(k.initial.R_WB(2, 2), -0.5) << "case " << i << " no longer starts beyond 120 deg";
-    EXPECT_GT(std::abs(k.initial.omega_B.z()), 6.0) << "case " << i;
-    EXPECT_TRUE(k.result.success) << "case " << i << ": " << k.result.failure;
-    EXPECT_FALSE(flySweepCase(*without, i, 1000).result.success) << "case " << i;
-  }
+  expectSpinningFallsHomeOnlyWith(*c, *without, {913, 638});
 }
 
 // Slow turns away from up near upside down (cases 883, 210 and 651 of the 1003-case sweep at a
